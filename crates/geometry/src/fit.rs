@@ -1,0 +1,251 @@
+//! Circles from points: through three points, least squares over many, and the
+//! smallest circle enclosing a set.
+
+use glam::DVec2;
+
+use crate::error::GeometryError;
+use crate::pose::Circle;
+
+/// Points closer than this, relative to the spread of the points, are duplicates.
+///
+/// Distances carry round-off of ~1e-16 of the coordinates; two points 1e-12 of the
+/// spread apart are indistinguishable for any fit that follows.
+const DUPLICATE_EPS: f64 = 1e-12;
+
+/// The sine of the angle at which three points count as collinear. At 1e-12 the
+/// circumradius would exceed ~1e12 times the points' spread: no finite circle a
+/// planner could use.
+const COLLINEAR_EPS: f64 = 1e-12;
+
+/// The circle through three points.
+///
+/// # Errors
+/// [`GeometryError::DuplicatePoints`] when two points coincide,
+/// [`GeometryError::CollinearPoints`] when the three lie on a line;
+/// [`GeometryError::NonFinite`] for a NaN or infinite coordinate.
+///
+/// ```
+/// use glam::DVec2;
+/// let c = geometry::circumcircle(DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0), DVec2::new(-1.0, 0.0))?;
+/// assert!(c.center.length() < 1e-15 && (c.radius - 1.0).abs() < 1e-15);
+/// # Ok::<(), geometry::GeometryError>(())
+/// ```
+pub fn circumcircle(a: DVec2, b: DVec2, c: DVec2) -> Result<Circle, GeometryError> {
+    for (what, p) in [("a", a), ("b", b), ("c", c)] {
+        if !p.is_finite() {
+            return Err(GeometryError::NonFinite { what, value: if p.x.is_finite() { p.y } else { p.x } });
+        }
+    }
+    let ab = b - a;
+    let ac = c - a;
+    let bc = c - b;
+    let spread = ab.length().max(ac.length()).max(bc.length());
+    let min_side = ab.length().min(ac.length()).min(bc.length());
+    if spread == 0.0 || min_side <= DUPLICATE_EPS * spread {
+        return Err(GeometryError::DuplicatePoints);
+    }
+    let cross = ab.perp_dot(ac);
+    if cross.abs() <= COLLINEAR_EPS * ab.length() * ac.length() {
+        return Err(GeometryError::CollinearPoints);
+    }
+    // Centre relative to `a` (small numbers, no cancellation against the absolute
+    // coordinates).
+    let (b2, c2) = (ab.length_squared(), ac.length_squared());
+    let offset = DVec2::new(ac.y * b2 - ab.y * c2, ab.x * c2 - ac.x * b2) / (2.0 * cross);
+    Ok(Circle::new(a + offset, offset.length()))
+}
+
+/// A least-squares circle through `points` (Taubin's algebraic fit), computed on
+/// coordinates centred on the points' mean and scaled by their spread, so that it is
+/// as accurate far from the origin as near it.
+///
+/// Exact for points on a circle; for noisy points its centre and radius are within
+/// the noise. Its radius is the fit's own, not raised to cover the points.
+///
+/// # Errors
+/// [`GeometryError::TooFewPoints`] below three points,
+/// [`GeometryError::DuplicatePoints`] when all points coincide,
+/// [`GeometryError::CollinearPoints`] when they lie on a line (no finite circle),
+/// [`GeometryError::NonFinite`] for a NaN or infinite coordinate.
+pub fn fit_circle(points: &[DVec2]) -> Result<Circle, GeometryError> {
+    if points.len() < 3 {
+        return Err(GeometryError::TooFewPoints { needed: 3, got: points.len() });
+    }
+    if let Some(p) = points.iter().find(|p| !p.is_finite()) {
+        return Err(GeometryError::NonFinite { what: "point", value: if p.x.is_finite() { p.y } else { p.x } });
+    }
+    let n = points.len() as f64;
+    let mean = points.iter().copied().sum::<DVec2>() / n;
+    let scale = points.iter().map(|p| (*p - mean).length()).fold(0.0, f64::max);
+    if scale == 0.0 {
+        return Err(GeometryError::DuplicatePoints);
+    }
+    // Moments of the centred, scaled points.
+    let (mut mxx, mut myy, mut mxy, mut mxz, mut myz, mut mzz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for p in points {
+        let q = (*p - mean) / scale;
+        let z = q.length_squared();
+        mxx += q.x * q.x;
+        myy += q.y * q.y;
+        mxy += q.x * q.y;
+        mxz += q.x * z;
+        myz += q.y * z;
+        mzz += z * z;
+    }
+    let (mxx, myy, mxy, mxz, myz, mzz) = (mxx / n, myy / n, mxy / n, mxz / n, myz / n, mzz / n);
+    let mz = mxx + myy;
+    let cov_xy = mxx * myy - mxy * mxy;
+    // Collinear points have a rank-one scatter matrix.
+    if cov_xy.abs() <= COLLINEAR_EPS * mz * mz {
+        return Err(GeometryError::CollinearPoints);
+    }
+    let var_z = mzz - mz * mz;
+    // Taubin's characteristic polynomial, whose smallest non-negative root is the
+    // eigenvalue of the fit; Newton from zero reaches it monotonically.
+    let a3 = 4.0 * mz;
+    let a2 = -3.0 * mz * mz - mzz;
+    let a1 = var_z * mz + 4.0 * cov_xy * mz - mxz * mxz - myz * myz;
+    let a0 = mxz * (mxz * myy - myz * mxy) + myz * (myz * mxx - mxz * mxy) - var_z * cov_xy;
+    let (mut x, mut y) = (0.0f64, a0);
+    for _ in 0..100 {
+        let dy = a1 + x * (2.0 * a2 + 3.0 * a3 * x);
+        if dy == 0.0 {
+            break;
+        }
+        let x_new = x - y / dy;
+        // Converged when the step no longer moves the root.
+        if !x_new.is_finite() || (x_new - x).abs() <= f64::EPSILON * x.abs() {
+            break;
+        }
+        let y_new = a0 + x_new * (a1 + x_new * (a2 + x_new * a3));
+        if y_new.abs() >= y.abs() {
+            break;
+        }
+        x = x_new;
+        y = y_new;
+    }
+    let det = x * x - x * mz + cov_xy;
+    if det.abs() <= COLLINEAR_EPS * mz * mz {
+        return Err(GeometryError::CollinearPoints);
+    }
+    let cx = (mxz * (myy - x) - myz * mxy) / det / 2.0;
+    let cy = (myz * (mxx - x) - mxz * mxy) / det / 2.0;
+    let center = DVec2::new(cx, cy);
+    let radius = (center.length_squared() + mz).sqrt();
+    if !radius.is_finite() {
+        return Err(GeometryError::CollinearPoints);
+    }
+    Ok(Circle::new(mean + center * scale, radius * scale))
+}
+
+/// The smallest circle containing every point of `points` (Welzl's construction,
+/// iterative, in the given order, so the answer is deterministic).
+///
+/// One point gives a circle of radius zero; an empty slice gives `None`. Expected
+/// linear time for points in random order; quadratic-to-cubic for adversarial orders,
+/// which is fine for the tens to hundreds of points of a sensor track.
+pub fn min_enclosing_circle(points: &[DVec2]) -> Option<Circle> {
+    let (&first, rest) = points.split_first()?;
+    let mut circle = Circle::new(first, 0.0);
+    for (i, &p) in rest.iter().enumerate() {
+        if encloses(&circle, p) {
+            continue;
+        }
+        // p is on the boundary of the circle of points[..=i+1].
+        circle = Circle::new(p, 0.0);
+        for (j, &q) in points[..=i].iter().enumerate() {
+            if encloses(&circle, q) {
+                continue;
+            }
+            circle = diameter_circle(p, q);
+            for &w in &points[..j] {
+                if !encloses(&circle, w) {
+                    circle = circle_on_three(p, q, w);
+                }
+            }
+        }
+    }
+    Some(circle)
+}
+
+/// Containment with a relative slack for round-off, so that boundary points computed
+/// from the circle itself count as inside.
+fn encloses(circle: &Circle, p: DVec2) -> bool {
+    circle.center.distance(p) <= circle.radius * (1.0 + 1e-12) + 1e-12
+}
+
+fn diameter_circle(a: DVec2, b: DVec2) -> Circle {
+    Circle::new((a + b) / 2.0, a.distance(b) / 2.0)
+}
+
+/// The smallest circle with `a`, `b`, `c` on or inside it and `a`, `b` on it: the
+/// circumcircle, or for (near-)collinear points the circle on the farthest pair.
+fn circle_on_three(a: DVec2, b: DVec2, c: DVec2) -> Circle {
+    match circumcircle(a, b, c) {
+        Ok(circle) => circle,
+        Err(_) => {
+            let pairs = [(a, b), (a, c), (b, c)];
+            let (p, q) =
+                pairs.into_iter().max_by(|x, y| x.0.distance(x.1).total_cmp(&y.0.distance(y.1))).expect("three pairs");
+            diameter_circle(p, q)
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact cases: zero lengths, snapped angles
+mod tests {
+    use super::*;
+    use crate::angle::direction;
+
+    #[test]
+    fn circumcircle_far_from_origin() {
+        let c0 = DVec2::new(1e6, -3e5);
+        let pts = [0.1, 2.0, 4.0].map(|a| c0 + 7.5 * direction(a));
+        let c = circumcircle(pts[0], pts[1], pts[2]).unwrap();
+        assert!(c.center.distance(c0) < 1e-8);
+        assert!((c.radius - 7.5).abs() < 1e-8);
+    }
+
+    #[test]
+    fn circumcircle_degenerate_inputs_are_typed() {
+        let a = DVec2::new(1.0, 2.0);
+        assert_eq!(circumcircle(a, a, DVec2::ZERO), Err(GeometryError::DuplicatePoints));
+        assert_eq!(circumcircle(a, a, a), Err(GeometryError::DuplicatePoints));
+        assert_eq!(
+            circumcircle(DVec2::ZERO, DVec2::new(1.0, 1.0), DVec2::new(3.0, 3.0)),
+            Err(GeometryError::CollinearPoints)
+        );
+        assert!(matches!(circumcircle(DVec2::NAN, a, DVec2::ZERO), Err(GeometryError::NonFinite { .. })));
+    }
+
+    #[test]
+    fn fit_is_exact_on_a_circle_and_rejects_lines() {
+        let c0 = DVec2::new(-40.0, 12.0);
+        let pts: Vec<DVec2> = (0..7).map(|i| c0 + 3.0 * direction(0.2 * i as f64)).collect();
+        let c = fit_circle(&pts).unwrap();
+        assert!(c.center.distance(c0) < 1e-9, "{:?}", c);
+        assert!((c.radius - 3.0).abs() < 1e-9);
+        let line: Vec<DVec2> = (0..5).map(|i| DVec2::new(i as f64, 2.0 * i as f64)).collect();
+        assert_eq!(fit_circle(&line), Err(GeometryError::CollinearPoints));
+        assert_eq!(fit_circle(&[DVec2::ONE; 4]), Err(GeometryError::DuplicatePoints));
+        assert_eq!(fit_circle(&[DVec2::ONE, DVec2::ZERO]), Err(GeometryError::TooFewPoints { needed: 3, got: 2 }));
+    }
+
+    #[test]
+    fn enclosing_circle_small_cases() {
+        assert!(min_enclosing_circle(&[]).is_none());
+        let one = min_enclosing_circle(&[DVec2::ONE]).unwrap();
+        assert_eq!(one.radius, 0.0);
+        let two = min_enclosing_circle(&[DVec2::ZERO, DVec2::new(2.0, 0.0)]).unwrap();
+        assert!((two.radius - 1.0).abs() < 1e-15 && two.center.distance(DVec2::X) < 1e-15);
+        // An obtuse triangle: the circle on its longest side, not its circumcircle.
+        let t = [DVec2::ZERO, DVec2::new(4.0, 0.0), DVec2::new(2.0, 0.5)];
+        let c = min_enclosing_circle(&t).unwrap();
+        assert!((c.radius - 2.0).abs() < 1e-12);
+        // Collinear points.
+        let l = [DVec2::ZERO, DVec2::new(1.0, 1.0), DVec2::new(3.0, 3.0), DVec2::new(2.0, 2.0)];
+        let c = min_enclosing_circle(&l).unwrap();
+        assert!((c.radius - 18f64.sqrt() / 2.0).abs() < 1e-12);
+    }
+}
