@@ -116,6 +116,35 @@ impl Line {
         }
         out.sorted()
     }
+    /// The smallest distance between this line and `other`, metres; zero when they
+    /// touch or cross.
+    pub fn distance_to_line(&self, other: &Line) -> f64 {
+        let (a0, a1, b0, b1) = (self.start, self.end(), other.start, other.end());
+        if proper_crossing(a0, a1, b0, b1) {
+            return 0.0;
+        }
+        // Otherwise the closest pair has an endpoint in it.
+        self.distance_to_point(b0)
+            .min(self.distance_to_point(b1))
+            .min(other.distance_to_point(a0))
+            .min(other.distance_to_point(a1))
+    }
+
+    /// The axis-aligned bounding box, `(min, max)` corners.
+    pub fn aabb(&self) -> (DVec2, DVec2) {
+        let end = self.end();
+        (self.start.min(end), self.start.max(end))
+    }
+}
+
+/// Whether segments `a0 a1` and `b0 b1` cross at a point interior to both (touching
+/// and collinear overlaps are left to the endpoint distances, which are zero there).
+fn proper_crossing(a0: DVec2, a1: DVec2, b0: DVec2, b1: DVec2) -> bool {
+    let d1 = (a1 - a0).perp_dot(b0 - a0);
+    let d2 = (a1 - a0).perp_dot(b1 - a0);
+    let d3 = (b1 - b0).perp_dot(a0 - b0);
+    let d4 = (b1 - b0).perp_dot(a1 - b0);
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 impl Arc {
@@ -209,6 +238,51 @@ impl Arc {
             }
         }
         out.sorted()
+    }
+    /// The smallest distance between the arc and `line`, metres; zero when they touch
+    /// or cross.
+    ///
+    /// The closest pair of points either has an endpoint in it, or is interior to
+    /// both: then it is perpendicular to the line and radial on the arc, so the arc
+    /// point is one of the two points of the circle on the line's normal through the
+    /// centre.
+    pub fn distance_to_line(&self, line: &Line) -> f64 {
+        let circle = self.circle.circle();
+        let center = circle.center;
+        let r = circle.radius;
+        for t in line.crossings(&circle).as_slice() {
+            let radial = (line.point_at(*t) - center) / r;
+            if self.angle_into(radial.normalize_or_zero()).is_some() {
+                return 0.0;
+            }
+        }
+        let mut best = line
+            .distance_to_point(self.start())
+            .min(line.distance_to_point(self.end()))
+            .min(self.distance_to_point(line.start))
+            .min(self.distance_to_point(line.end()));
+        let normal = line.direction.perp();
+        for radial in [normal, -normal] {
+            if self.angle_into(radial).is_some() {
+                best = best.min(line.distance_to_point(center + r * radial));
+            }
+        }
+        best
+    }
+
+    /// The axis-aligned bounding box, `(min, max)` corners: the end points and every
+    /// axis extreme of the circle the arc passes.
+    pub fn aabb(&self) -> (DVec2, DVec2) {
+        let (start, end) = (self.start(), self.end());
+        let (mut lo, mut hi) = (start.min(end), start.max(end));
+        for radial in [DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y] {
+            if self.angle_into(radial).is_some() {
+                let p = self.circle.center + self.circle.radius * radial;
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        (lo, hi)
     }
 }
 
@@ -315,6 +389,22 @@ impl Segment {
         match self {
             Segment::Line(l) => l.crossings(circle),
             Segment::Arc(a) => a.crossings(circle),
+        }
+    }
+    /// The smallest distance between the segment and the line segment `line`,
+    /// metres; zero when they touch or cross.
+    pub fn distance_to_line(&self, line: &Line) -> f64 {
+        match self {
+            Segment::Line(l) => l.distance_to_line(line),
+            Segment::Arc(a) => a.distance_to_line(line),
+        }
+    }
+
+    /// The axis-aligned bounding box, `(min, max)` corners.
+    pub fn aabb(&self) -> (DVec2, DVec2) {
+        match self {
+            Segment::Line(l) => l.aabb(),
+            Segment::Arc(a) => a.aabb(),
         }
     }
 }

@@ -73,3 +73,46 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(fixed_config(3000))]
+
+    #[test]
+    fn distance_to_line_and_aabb_match_sampling(
+        seg in segment(),
+        x0 in -12.0..12.0f64, y0 in -12.0..12.0f64, h in 0.0..6.2f64, len in 0.0..10.0f64,
+    ) {
+        let line = Line { start: DVec2::new(x0, y0), direction: direction(h), length: len };
+        let n = 20_000;
+        let step = seg.length() / n as f64;
+        let (mut sampled, mut lo, mut hi) = (f64::INFINITY, DVec2::INFINITY, DVec2::NEG_INFINITY);
+        for i in 0..=n {
+            let p = seg.point_at(seg.length() * i as f64 / n as f64);
+            sampled = sampled.min(line.distance_to_point(p));
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let exact = seg.distance_to_line(&line);
+        prop_assert!(exact >= 0.0);
+        prop_assert!(exact <= sampled + 1e-9, "exact {exact} above sampled {sampled}");
+        prop_assert!(sampled - exact <= step + 1e-9, "exact {exact} far below sampled {sampled}");
+        let (alo, ahi) = seg.aabb();
+        prop_assert!(alo.cmple(lo + 1e-9).all() && ahi.cmpge(hi - 1e-9).all(), "box {alo} {ahi} misses {lo} {hi}");
+        prop_assert!((lo - alo).max_element() <= step + 1e-9 && (ahi - hi).max_element() <= step + 1e-9);
+    }
+}
+
+#[test]
+fn crossing_segments_have_distance_zero() {
+    let a = Line::between(DVec2::new(-1.0, -1.0), DVec2::new(1.0, 1.0)).unwrap();
+    let b = Line::between(DVec2::new(-1.0, 1.0), DVec2::new(1.0, -1.0)).unwrap();
+    assert_eq!(a.distance_to_line(&b), 0.0);
+    // An arc through a segment.
+    let circle = DirectedCircle::new(DVec2::ZERO, 1.0, Turn::Left).unwrap();
+    let arc = Arc { circle, start_direction: DVec2::Y, sweep: 1.0 };
+    let through = Line::between(DVec2::new(0.5, 0.3), DVec2::new(1.5, 0.3)).unwrap();
+    assert_eq!(arc.distance_to_line(&through), 0.0);
+    // Parallel, apart by 0.5.
+    let c = Line::between(DVec2::new(-1.0, -0.5), DVec2::new(1.0, 1.5)).unwrap();
+    assert!((a.distance_to_line(&c) - 0.5 / 2f64.sqrt()).abs() < 1e-15);
+}
