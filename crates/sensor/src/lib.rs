@@ -1,5 +1,39 @@
 //! Obstacle worlds, the forward range sensor, seeded random obstacle fields and exact
 //! collision and clearance queries.
 //!
-//! This crate is filled by the sensor issue; for now it holds nothing but its place in
-//! the dependency chain `geometry <- sensor <- planner <- runner`.
+//! - [`Obstacle`]: a circle, rotated rectangle, convex polygon or simple non-convex
+//!   polygon (L and U shapes), held both as an exact [`Footprint`] and as a parry2d
+//!   shape, with its minimum enclosing circle.
+//! - [`World`]: the obstacles under a parry2d BVH. Point containment and clearance,
+//!   the first hit of a ray, and swept checks along lines and arcs, all exact: the
+//!   swept checks compute segment-to-edge and arc-to-edge distances in closed form,
+//!   they never sample.
+//! - [`RangeSensor`]: the paper's single forward ray, or a fan with Gaussian noise and
+//!   dropout, randomness only from a generator passed in.
+//! - [`FieldSpec`]: seeded random fields, the same [`World`] for the same seed on every
+//!   platform.
+//!
+//! ```
+//! use geometry::{DVec2, Pose};
+//! use sensor::{Obstacle, RangeSensor, SensorConfig, World};
+//! let world = World::new(vec![Obstacle::circle(DVec2::new(20.0, 0.0), 5.0)?]);
+//! let sensor = RangeSensor::new(SensorConfig::forward(30.0))?;
+//! let mut rng = rand::rngs::mock::StepRng::new(0, 1);
+//! let hit = sensor.forward(&world, Pose::new(0.0, 0.0, 0.0), &mut rng).unwrap();
+//! assert!((hit.distance - 15.0).abs() < 1e-12);
+//! # Ok::<(), sensor::SensorError>(())
+//! ```
+
+mod error;
+mod field;
+mod obstacle;
+mod polygon;
+mod range;
+mod world;
+
+pub use error::SensorError;
+pub use field::{FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
+pub use obstacle::{Footprint, Obstacle, ObstacleKind};
+pub use polygon::Polygon;
+pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig};
+pub use world::{CONTACT_EPS, ObstacleId, RayHit, World};

@@ -1,0 +1,151 @@
+//! The forward range sensor (the paper's Assumption 3) and its options.
+
+use geometry::Pose;
+use rand::Rng;
+
+use crate::error::{SensorError, finite, positive};
+use crate::world::{RayHit, World};
+
+/// The most rays a fan may have: a per-tick cost bound, far above any real fan.
+pub const MAX_RAYS: u32 = 4096;
+
+/// What the sensor is. The default options reproduce the paper: one ray along the
+/// heading, exact range, no dropout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorConfig {
+    /// Maximum range `D_sens`, metres.
+    pub range: f64,
+    /// Number of rays (1: the paper's single forward ray).
+    pub rays: u32,
+    /// Angle the fan spans, radians, centred on the heading (ignored for one ray).
+    pub field_of_view: f64,
+    /// Standard deviation of Gaussian range noise, metres (0: exact).
+    pub noise_std: f64,
+    /// Probability that a hit is not reported (0: never).
+    pub dropout: f64,
+}
+
+impl SensorConfig {
+    /// The paper's sensor: one exact forward ray of `range` metres.
+    pub fn forward(range: f64) -> SensorConfig {
+        SensorConfig { range, rays: 1, field_of_view: 0.0, noise_std: 0.0, dropout: 0.0 }
+    }
+
+    /// Checks every field's range.
+    ///
+    /// # Errors
+    /// [`SensorError`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), SensorError> {
+        positive("sensor range", self.range)?;
+        if self.rays == 0 || self.rays > MAX_RAYS {
+            return Err(SensorError::OutOfRange { what: "sensor rays", range: "1..=4096", value: self.rays.into() });
+        }
+        finite("sensor field of view", self.field_of_view)?;
+        if !(0.0..std::f64::consts::TAU).contains(&self.field_of_view) {
+            return Err(SensorError::OutOfRange {
+                what: "sensor field of view",
+                range: "[0, 2π) radians",
+                value: self.field_of_view,
+            });
+        }
+        finite("sensor noise", self.noise_std)?;
+        if self.noise_std < 0.0 {
+            return Err(SensorError::OutOfRange {
+                what: "sensor noise",
+                range: "[0, ∞) metres",
+                value: self.noise_std,
+            });
+        }
+        if !(0.0..1.0).contains(&self.dropout) {
+            return Err(SensorError::OutOfRange { what: "sensor dropout", range: "[0, 1)", value: self.dropout });
+        }
+        Ok(())
+    }
+}
+
+/// One reported hit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// Angle of the ray relative to the heading, radians (0 for the forward ray).
+    pub bearing: f64,
+    /// The hit as reported: with noise, `distance` and `point` are the noisy ones;
+    /// `obstacle` and `normal` are the truth, for evaluation only.
+    pub hit: RayHit,
+}
+
+/// A validated sensor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeSensor {
+    config: SensorConfig,
+}
+
+impl RangeSensor {
+    /// A sensor with `config`.
+    ///
+    /// # Errors
+    /// As [`SensorConfig::validate`].
+    pub fn new(config: SensorConfig) -> Result<RangeSensor, SensorError> {
+        config.validate()?;
+        Ok(RangeSensor { config })
+    }
+
+    /// Its configuration.
+    pub fn config(&self) -> &SensorConfig {
+        &self.config
+    }
+
+    /// Senses `world` from `pose`, replacing the contents of `out` with the hits, in
+    /// ray order (no allocation once `out` has room for `rays` readings).
+    ///
+    /// Randomness comes only from `rng`, and only when noise or dropout is on; each
+    /// ray draws the same numbers whether it hits or not, so the stream does not
+    /// depend on the world.
+    pub fn sense<R: Rng + ?Sized>(&self, world: &World, pose: Pose, rng: &mut R, out: &mut Vec<Reading>) {
+        out.clear();
+        let c = &self.config;
+        for i in 0..c.rays {
+            let bearing = if c.rays == 1 {
+                0.0
+            } else {
+                -c.field_of_view / 2.0 + c.field_of_view * f64::from(i) / f64::from(c.rays - 1)
+            };
+            if let Some(reading) = self.cast(world, pose, bearing, rng) {
+                out.push(reading);
+            }
+        }
+    }
+
+    /// The forward ray's hit only, whatever the number of rays (noise and dropout as
+    /// in [`RangeSensor::sense`]). Allocates nothing.
+    pub fn forward<R: Rng + ?Sized>(&self, world: &World, pose: Pose, rng: &mut R) -> Option<RayHit> {
+        self.cast(world, pose, 0.0, rng).map(|r| r.hit)
+    }
+
+    fn cast<R: Rng + ?Sized>(&self, world: &World, pose: Pose, bearing: f64, rng: &mut R) -> Option<Reading> {
+        let c = &self.config;
+        let noise = if c.noise_std > 0.0 { c.noise_std * standard_normal(rng) } else { 0.0 };
+        let dropped = c.dropout > 0.0 && rng.random::<f64>() < c.dropout;
+        let direction = geometry::direction(pose.heading + bearing);
+        let mut hit = world.cast_ray(pose.position, direction, c.range)?;
+        if dropped {
+            return None;
+        }
+        if noise != 0.0 {
+            let distance = (hit.distance + noise).max(0.0);
+            if distance > c.range {
+                return None;
+            }
+            hit.distance = distance;
+            hit.point = pose.position + distance * direction;
+        }
+        Some(Reading { bearing, hit })
+    }
+}
+
+/// A standard normal draw by Box–Muller (portable: only the generator's uniform
+/// numbers and libm's log, sqrt and cos).
+fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)
+}
