@@ -66,6 +66,22 @@ pub fn sweep_angle(from: DVec2, to: DVec2, turn: Turn) -> f64 {
     if a > TAU - ANGLE_SNAP { 0.0 } else { a }
 }
 
+/// The angle in `[0, 2π)` swept turning `turn` from the direction of angle
+/// `from_angle` to the direction of angle `to_angle` (radians), snapped like
+/// [`sweep_angle`]: for callers that have the angles already and want no `atan2`.
+#[inline]
+pub fn sweep_between_angles(from_angle: f64, to_angle: f64, turn: Turn) -> f64 {
+    let a = (turn.sign() * (to_angle - from_angle)).rem_euclid(TAU);
+    if a > TAU - ANGLE_SNAP { 0.0 } else { a }
+}
+
+/// The angle of unit vector `v`, in `[0, 2π)`.
+#[inline]
+pub fn angle_of(v: DVec2) -> f64 {
+    let a = v.y.atan2(v.x);
+    if a < 0.0 { a + TAU } else { a }
+}
+
 /// Largest error, radians, of [`fast_atan2`]. The polynomial (Abramowitz & Stegun
 /// 4.4.49) promises 1e-5 on `[0, 1]`; the unit test measures it on a dense grid and
 /// checks this bound, which leaves a margin of two.
@@ -187,6 +203,20 @@ mod tests {
             worst = worst.max((fast_atan2(y, x) - f64::atan2(y, x)).abs());
         }
         assert!(worst <= FAST_ATAN_ERR / 1.5, "worst error {worst}");
+    }
+
+    #[test]
+    fn sweep_from_angles_matches_sweep_of_directions() {
+        for i in 0..500 {
+            let (a, b) = (i as f64 * 0.731, i as f64 * 2.13 - 5.0);
+            for turn in [Turn::Left, Turn::Right] {
+                let exact = sweep_angle(direction(a), direction(b), turn);
+                let from_angles = sweep_between_angles(angle_of(direction(a)), angle_of(direction(b)), turn);
+                let d = (exact - from_angles).abs();
+                assert!(d < 1e-12 || (TAU - d) < 1e-9, "{a} {b} {turn:?}: {exact} vs {from_angles}");
+            }
+        }
+        assert_eq!(sweep_between_angles(1.0, 1.0 - 1e-14, Turn::Left), 0.0);
     }
 
     #[test]

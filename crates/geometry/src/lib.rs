@@ -32,7 +32,7 @@ mod pose;
 mod segment;
 mod tangent;
 
-pub use angle::{ANGLE_SNAP, Turn, direction, sweep_angle, wrap_pi};
+pub use angle::{ANGLE_SNAP, Turn, angle_of, direction, sweep_angle, sweep_between_angles, wrap_pi};
 pub use dubins::{DubinsPath, DubinsWord};
 pub use error::GeometryError;
 pub use fit::{circumcircle, fit_circle, min_enclosing_circle};

@@ -87,6 +87,39 @@ impl Path {
             if self.is_empty() && i > 0 { None } else { self.pose_at(s) }
         })
     }
+    /// The start pose, `None` for an empty path.
+    pub fn start_pose(&self) -> Option<Pose> {
+        self.pose_at(0.0)
+    }
+
+    /// The end pose, `None` for an empty path.
+    pub fn end_pose(&self) -> Option<Pose> {
+        self.pose_at(self.length)
+    }
+
+    /// The pieces of the path between `s0` and `s1` metres along (clamped), each with
+    /// its heading at its start: what a vehicle flies between two ticks. Allocates
+    /// nothing.
+    pub fn pieces(&self, s0: f64, s1: f64) -> impl Iterator<Item = (Segment, f64)> + '_ {
+        let s0 = s0.clamp(0.0, self.length);
+        let s1 = s1.clamp(s0, self.length);
+        let first = self.offsets.partition_point(|&o| o <= s0).saturating_sub(1);
+        (first..self.segments.len()).map_while(move |i| {
+            let offset = self.offsets[i];
+            if offset >= s1 && i > first {
+                return None;
+            }
+            let segment = &self.segments[i];
+            let (t0, t1) = ((s0 - offset).max(0.0), (s1 - offset).min(segment.length()));
+            let heading = self.headings[i] + segment.heading_change_at(t0);
+            Some((segment.slice(t0, t1), heading))
+        })
+    }
+
+    /// The heading at the start, radians.
+    pub fn start_heading(&self) -> f64 {
+        self.start_heading
+    }
 }
 
 /// The pose `t` metres along `segment`, whose start heading is `heading`.

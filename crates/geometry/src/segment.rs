@@ -407,6 +407,21 @@ impl Segment {
             Segment::Arc(a) => a.aabb(),
         }
     }
+    /// The piece of this segment from `t0` to `t1` metres along (clamped to the
+    /// segment, `t1` below `t0` gives a zero-length piece at `t0`).
+    pub fn slice(&self, t0: f64, t1: f64) -> Segment {
+        let len = self.length();
+        let t0 = t0.clamp(0.0, len);
+        let t1 = t1.clamp(t0, len);
+        match self {
+            Segment::Line(l) => Segment::Line(Line { start: l.point_at(t0), direction: l.direction, length: t1 - t0 }),
+            Segment::Arc(a) => Segment::Arc(Arc {
+                circle: a.circle,
+                start_direction: a.direction_at(t0),
+                sweep: (t1 - t0) / a.circle.radius,
+            }),
+        }
+    }
 }
 
 #[cfg(test)]

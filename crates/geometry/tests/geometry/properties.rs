@@ -161,3 +161,26 @@ fn each_word_agrees_with_with_word() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(fixed_config(500))]
+
+    // The pieces between two arc lengths are exactly that part of the path.
+    #[test]
+    fn pieces_cover_the_interval(start in pose(), goal in pose(), r in radius(), a in 0.0..1.0f64, b in 0.0..1.0f64) {
+        let path = DubinsPath::shortest(start, goal, r).unwrap().to_path();
+        let (a, b) = (a.min(b) * path.length(), a.max(b) * path.length());
+        let mut total = 0.0;
+        let mut at = a;
+        for (piece, heading) in path.pieces(a, b) {
+            let expect = path.pose_at(at).unwrap();
+            prop_assert!(piece.start().distance(expect.position) < 1e-9);
+            prop_assert!((heading - expect.heading).abs() < 1e-9);
+            total += piece.length();
+            at += piece.length();
+            let end = path.pose_at(at).unwrap();
+            prop_assert!(piece.end().distance(end.position) < 1e-9 * r.max(1.0) + 1e-9);
+        }
+        prop_assert!((total - (b - a)).abs() < 1e-9, "{} vs {}", total, b - a);
+    }
+}

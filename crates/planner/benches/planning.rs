@@ -1,0 +1,75 @@
+//! Known-map planning at 10, 50 and 200 circles, one online replan, and one whole
+//! episode on a 10-obstacle field.
+//!
+//! Run: `cargo bench -p planner --bench planning`.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use geometry::{Circle, DVec2, Pose};
+use planner::{FlightConfig, OnlineConfig, PlannerChoice, TangentGraph, Vehicle, avoidance_circles, fly};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
+
+/// A field of `count` obstacles between start (0, 0) and goal (length, 0), about one
+/// obstacle per 300 m² of a corridor 60 m wide.
+fn field(count: usize, shapes: ShapeMix, seed: u64) -> (World, Pose, Pose) {
+    let length = (300.0 * count as f64 / 60.0).max(100.0);
+    let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(length, 0.0, 0.0));
+    let spec = FieldSpec {
+        count,
+        region: (DVec2::new(10.0, -30.0), DVec2::new(length - 10.0, 30.0)),
+        shapes,
+        size: (1.0, 4.0),
+        rotate: true,
+        keep_out: vec![Circle::new(start.position, 15.0), Circle::new(goal.position, 15.0)],
+        min_gap: 2.0,
+        max_attempts: 2000,
+    };
+    (spec.generate(seed).expect("field places"), start, goal)
+}
+
+fn known_map(c: &mut Criterion) {
+    let mut group = c.benchmark_group("known_map");
+    for count in [10usize, 50, 200] {
+        let (world, start, goal) = field(count, ShapeMix::CIRCLES, 3);
+        let circles = avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), 2.0, 5.0);
+        let mut planner = TangentGraph::new();
+        assert!(planner.plan(start, goal, 5.0, &circles).is_ok());
+        group.bench_with_input(BenchmarkId::from_parameter(count), &circles, |b, circles| {
+            b.iter(|| planner.plan(black_box(start), black_box(goal), 5.0, circles).map(|p| p.length()))
+        });
+    }
+    group.finish();
+}
+
+fn replan(c: &mut Criterion) {
+    // One replan around one estimate, as the online planner makes it.
+    let mut planner = TangentGraph::new();
+    let circles = [Circle::new(DVec2::new(40.0, 3.0), 6.0)];
+    let (start, goal) = (Pose::new(25.0, 0.0, 0.1), Pose::new(120.0, 0.0, 0.0));
+    c.bench_function("replan/one_estimate", |b| {
+        b.iter(|| planner.plan(black_box(start), black_box(goal), 5.0, &circles).map(|p| p.length()))
+    });
+}
+
+fn episode(c: &mut Criterion) {
+    let (world, start, goal) = field(10, ShapeMix::EVEN, 5);
+    let config = FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+        sensor: SensorConfig::forward(30.0),
+        sensor_rate: 20.0,
+        planner: PlannerChoice::Online(OnlineConfig::default()),
+        max_time: None,
+    };
+    c.bench_function("episode/online_10_obstacles", |b| {
+        b.iter(|| {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            fly(&world, start, goal, config, &mut rng).map(|l| l.metrics.flown_length)
+        })
+    });
+}
+
+criterion_group!(benches, known_map, replan, episode);
+criterion_main!(benches);

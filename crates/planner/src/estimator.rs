@@ -1,0 +1,277 @@
+//! Obstacle tracks and the circle estimates made from them (SPEC §3.3 step 4).
+//!
+//! The one idea: an estimate is a circle of radius `R` (the growth schedule `R1`,
+//! `R1·growth`, ... capped at `R_max`, never below what the points need) slid as far
+//! away from the vehicle as containing every detected point allows. So an obstacle is
+//! assumed to extend behind what was seen, never in front of it, and **every estimate
+//! contains every point of its track**.
+
+use geometry::{Circle, DVec2, circumcircle, fit_circle, min_enclosing_circle};
+
+use crate::error::{ConfigError, check_positive};
+
+/// Points of a circumcircle fit must be pairwise at least this far apart, metres.
+pub const FIT_MIN_SPACING: f64 = 0.5;
+/// The third point of a circumcircle fit must be at least this far off the line
+/// through the other two, metres; also the smallest chord that defines a slide axis.
+pub const FIT_MIN_OFFSET: f64 = 0.1;
+/// Tolerance of "a track point lies outside the fitted circle", metres.
+const FIT_CONTAIN_EPS: f64 = 1e-6;
+
+/// How the core circle of an estimate is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Fit {
+    /// Shape unknown (paper Fig 8(a)): the minimum enclosing circle of the points.
+    None,
+    /// Shape known to be round (paper Fig 5, 8(b)): the circle through the first, the
+    /// last and the farthest-off point, once they are well spaced.
+    Circumcircle,
+    /// Ours: a least-squares (Taubin) fit, raised to cover every point.
+    LeastSquares,
+}
+
+impl Fit {
+    /// The TOML / CSV name: `none`, `circumcircle`, `least_squares`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fit::None => "none",
+            Fit::Circumcircle => "circumcircle",
+            Fit::LeastSquares => "least_squares",
+        }
+    }
+}
+
+/// The estimator's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorConfig {
+    /// First estimate's radius `R1`, metres.
+    pub r1: f64,
+    /// Growth factor between estimates of one track (`R2 = growth · R1`); 1 gives the
+    /// fixed-radius baseline.
+    pub growth: f64,
+    /// Cap on the scheduled radius `R_max`, metres.
+    pub r_max: f64,
+    /// The core circle.
+    pub fit: Fit,
+}
+
+impl Default for EstimatorConfig {
+    /// The defaults of SPEC §3.3: `R1 = 4 m`, `growth = 1.5`, `R_max = 50 m`, no fit.
+    fn default() -> Self {
+        EstimatorConfig { r1: 4.0, growth: 1.5, r_max: 50.0, fit: Fit::None }
+    }
+}
+
+impl EstimatorConfig {
+    /// The fixed-radius baseline: every estimate has radius `radius`.
+    pub fn fixed(radius: f64) -> EstimatorConfig {
+        EstimatorConfig { r1: radius, growth: 1.0, r_max: radius, fit: Fit::None }
+    }
+
+    /// Checks the ranges: `r1 > 0`, `growth >= 1`, `r_max >= r1`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_positive("r1", self.r1)?;
+        if !(self.growth.is_finite() && self.growth >= 1.0) {
+            return Err(ConfigError::OutOfRange {
+                field: "growth",
+                expected: "finite and at least 1",
+                value: self.growth,
+            });
+        }
+        check_positive("r_max", self.r_max)?;
+        if self.r_max < self.r1 {
+            return Err(ConfigError::Inconsistent {
+                rule: format!("r_max ({}) must be at least r1 ({})", self.r_max, self.r1),
+            });
+        }
+        Ok(())
+    }
+
+    /// The scheduled radius of estimate `k` (1-based): `min(R1 · growth^(k-1), R_max)`.
+    pub fn scheduled_radius(&self, k: u32) -> f64 {
+        let exponent = k.saturating_sub(1).min(4096) as i32;
+        (self.r1 * self.growth.powi(exponent)).min(self.r_max)
+    }
+}
+
+/// Which rule made the core circle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoreKind {
+    /// Minimum enclosing circle of the points.
+    Enclosing,
+    /// The circumcircle of three well-spaced points.
+    Circumcircle,
+    /// A least-squares fit.
+    LeastSquares,
+}
+
+/// One estimate of an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The estimated obstacle: centre `c` and radius `R`.
+    pub circle: Circle,
+    /// The core circle `(c0, rho0)` it was slid from.
+    pub core: Circle,
+    /// Which rule made the core.
+    pub core_kind: CoreKind,
+    /// Its index within its track, from 1.
+    pub k: u32,
+}
+
+impl Estimate {
+    /// Whether every one of `points` is inside (within 1e-9 m).
+    pub fn contains_all(&self, points: &[DVec2]) -> bool {
+        points.iter().all(|p| self.circle.contains(*p, 1e-9 * (1.0 + self.circle.radius)))
+    }
+}
+
+/// The core circle of `points` under `fit`.
+fn core(fit: Fit, points: &[DVec2]) -> (Circle, CoreKind) {
+    let enclosing = || (min_enclosing_circle(points).expect("a track has a point"), CoreKind::Enclosing);
+    match fit {
+        Fit::None => enclosing(),
+        Fit::Circumcircle => circumcircle_core(points).map(|c| (c, CoreKind::Circumcircle)).unwrap_or_else(enclosing),
+        Fit::LeastSquares => match fit_circle(points) {
+            Ok(c) => {
+                let cover = points.iter().map(|p| p.distance(c.center)).fold(c.radius, f64::max);
+                (Circle::new(c.center, cover), CoreKind::LeastSquares)
+            }
+            Err(_) => enclosing(),
+        },
+    }
+}
+
+/// The circle through the first point, the last point and the point farthest from the
+/// line through them, when those are well spaced and every track point lies inside.
+fn circumcircle_core(points: &[DVec2]) -> Option<Circle> {
+    let (&a, &b) = (points.first()?, points.last()?);
+    if a.distance(b) < FIT_MIN_SPACING {
+        return None;
+    }
+    let axis = (b - a).normalize();
+    let off = |p: DVec2| axis.perp_dot(p - a).abs();
+    let m = *points.iter().max_by(|p, q| off(**p).total_cmp(&off(**q)))?;
+    if off(m) < FIT_MIN_OFFSET || m.distance(a) < FIT_MIN_SPACING || m.distance(b) < FIT_MIN_SPACING {
+        return None;
+    }
+    let circle = circumcircle(a, b, m).ok()?;
+    points.iter().all(|p| p.distance(circle.center) <= circle.radius + FIT_CONTAIN_EPS).then_some(circle)
+}
+
+/// The farthest pair of points, if at least [`FIT_MIN_OFFSET`] apart.
+fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
+    let mut best: Option<(f64, DVec2, DVec2)> = None;
+    for (i, p) in points.iter().enumerate() {
+        for q in &points[i + 1..] {
+            let d = p.distance_squared(*q);
+            if best.is_none_or(|(b, ..)| d > b) {
+                best = Some((d, *p, *q));
+            }
+        }
+    }
+    best.filter(|(d, ..)| *d >= FIT_MIN_OFFSET * FIT_MIN_OFFSET).map(|(_, p, q)| (p, q))
+}
+
+/// The unit axis the centre slides along, pointing away from the vehicle at `x`
+/// (flying along unit `heading`).
+fn slide_axis(points: &[DVec2], core: &Circle, kind: CoreKind, x: DVec2, heading: DVec2) -> DVec2 {
+    if kind == CoreKind::Enclosing
+        && let Some((p, q)) = farthest_pair(points)
+    {
+        let normal = (q - p).perp().normalize();
+        let mid = (p + q) / 2.0;
+        // The side of the chord away from the vehicle.
+        return if normal.dot(mid - x) >= 0.0 { normal } else { -normal };
+    }
+    let away = core.center - x;
+    let len = away.length();
+    if len > 0.0 { away / len } else { heading }
+}
+
+/// The centre `c0 + t n` with the largest `t` for which the circle of radius `radius`
+/// still contains every point (`radius` must be at least the core's).
+fn slide(core: &Circle, radius: f64, points: &[DVec2], axis: DVec2) -> DVec2 {
+    let t = points
+        .iter()
+        .map(|p| {
+            let d = *p - core.center;
+            let along = d.dot(axis);
+            let across = d.perp_dot(axis);
+            along + (radius * radius - across * across).max(0.0).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    core.center + t.max(0.0) * axis
+}
+
+/// The `k`-th estimate (1-based) from a track's `points`, seen by a vehicle at `x`
+/// flying along unit `heading`, with turning radius `turn_radius` and `clearance`
+/// metres of inflation to come.
+pub fn estimate(
+    config: &EstimatorConfig,
+    points: &[DVec2],
+    k: u32,
+    x: DVec2,
+    heading: DVec2,
+    turn_radius: f64,
+    clearance: f64,
+) -> Estimate {
+    let (core, core_kind) = core(config.fit, points);
+    let floor = turn_radius - clearance;
+    let radius = match core_kind {
+        // A round obstacle whose shape is known is not inflated to the schedule.
+        CoreKind::Circumcircle => core.radius.max(floor),
+        _ => config.scheduled_radius(k).max(floor).max(core.radius),
+    };
+    with_radius(core, core_kind, k, radius, points, x, heading)
+}
+
+/// The estimate of `core` at `radius`, slid away from `x`.
+pub fn with_radius(
+    core: Circle,
+    core_kind: CoreKind,
+    k: u32,
+    radius: f64,
+    points: &[DVec2],
+    x: DVec2,
+    heading: DVec2,
+) -> Estimate {
+    let radius = radius.max(core.radius);
+    let axis = slide_axis(points, &core, core_kind, x, heading);
+    let center = slide(&core, radius, points, axis);
+    Estimate { circle: Circle::new(center, radius), core, core_kind, k }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact cases: scheduled radii are products of exact numbers
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_point_puts_the_point_on_the_near_side() {
+        let e = estimate(&EstimatorConfig::default(), &[DVec2::new(10.0, 0.0)], 1, DVec2::ZERO, DVec2::X, 1.0, 2.0);
+        assert!(e.circle.center.distance(DVec2::new(14.0, 0.0)) < 1e-12);
+        assert_eq!(e.circle.radius, 4.0);
+    }
+
+    #[test]
+    fn growth_schedule() {
+        let c = EstimatorConfig { r1: 2.0, growth: 2.0, r_max: 10.0, fit: Fit::None };
+        assert_eq!([1, 2, 3, 4, 100].map(|k| c.scheduled_radius(k)), [2.0, 4.0, 8.0, 10.0, 10.0]);
+        assert_eq!(EstimatorConfig::fixed(3.0).scheduled_radius(7), 3.0);
+        assert!(EstimatorConfig { growth: 0.5, ..c }.validate().is_err());
+        assert!(EstimatorConfig { r_max: 1.0, ..c }.validate().is_err());
+    }
+
+    #[test]
+    fn two_points_slide_across_their_chord() {
+        // A wall seen at two points across the heading: the centre goes behind it.
+        let pts = [DVec2::new(10.0, -1.0), DVec2::new(10.0, 1.0)];
+        let e = estimate(&EstimatorConfig::default(), &pts, 2, DVec2::ZERO, DVec2::X, 1.0, 2.0);
+        assert!(e.contains_all(&pts));
+        assert!(e.circle.center.x > 10.0 && e.circle.center.y.abs() < 1e-12);
+        assert_eq!(e.circle.radius, 6.0);
+    }
+}

@@ -1,0 +1,354 @@
+//! The paper's online planner (SPEC §3.3): detections within the safe distance build
+//! an obstacle track, the track makes growing circle estimates, and each estimate
+//! that a detection falls outside triggers a replan around it with the known-map
+//! planner.
+
+use geometry::{Circle, DVec2, Path, Pose, Turn};
+
+use crate::error::{ConfigError, check_non_negative, check_positive};
+use crate::estimator::{Estimate, EstimatorConfig, estimate, with_radius};
+use crate::tangent_graph::TangentGraph;
+
+/// How far outside an avoidance circle the vehicle is put when its inflation
+/// shrinks, and by how much the goal guard clears a goal circle, metres.
+pub const GUARD_MARGIN: f64 = 1e-3;
+
+/// Which estimates a replan avoids.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Memory {
+    /// The current estimate only (the paper).
+    Current,
+    /// The current estimate and the last estimate of every earlier track.
+    All,
+}
+
+impl Memory {
+    /// The TOML / CSV name: `current` or `all`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Memory::Current => "current",
+            Memory::All => "all",
+        }
+    }
+}
+
+/// The online planner's parameters. Defaults are SPEC §3.3's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineConfig {
+    /// The estimator.
+    pub estimator: EstimatorConfig,
+    /// Safe distance `D_safe`, metres: hits this close are detections.
+    pub safe_distance: f64,
+    /// Association window `T`, seconds ("UAV flight T").
+    pub track_timeout: f64,
+    /// Inflation of each estimate into its avoidance circle, metres.
+    pub clearance: f64,
+    /// Which estimates a replan avoids.
+    pub memory: Memory,
+    /// Detections farther than this from every point of the active track start a new
+    /// track, metres (`None`: off, as in the paper).
+    pub track_gate: Option<f64>,
+}
+
+impl Default for OnlineConfig {
+    fn default() -> Self {
+        OnlineConfig {
+            estimator: EstimatorConfig::default(),
+            safe_distance: 15.0,
+            track_timeout: 2.0,
+            clearance: 2.0,
+            memory: Memory::Current,
+            track_gate: None,
+        }
+    }
+}
+
+impl OnlineConfig {
+    /// Checks every field and that `safe_distance <= sensor_range`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self, sensor_range: f64) -> Result<(), ConfigError> {
+        self.estimator.validate()?;
+        check_positive("safe_distance", self.safe_distance)?;
+        check_positive("track_timeout", self.track_timeout)?;
+        check_non_negative("clearance", self.clearance)?;
+        if let Some(g) = self.track_gate {
+            check_positive("track_gate", g)?;
+        }
+        if self.safe_distance > sensor_range {
+            return Err(ConfigError::Inconsistent {
+                rule: format!("safe_distance ({}) must not exceed sensor_range ({sensor_range})", self.safe_distance),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The detections of one obstacle.
+#[derive(Debug, Clone, Default)]
+pub struct ObstacleTrack {
+    /// Detected points, in order.
+    pub points: Vec<DVec2>,
+    /// Time of the last detection, seconds.
+    pub last_detection: f64,
+    /// Estimates produced so far (`k`).
+    pub estimates: u32,
+    /// A serial number, from 0, counting tracks in the episode.
+    pub id: u32,
+}
+
+/// What the flight loop should do after a tick.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decision {
+    /// Keep flying the current path (or keep turning, if turning).
+    Keep,
+    /// Fly this new path from the current pose.
+    Follow(Path),
+    /// No plan exists: turn at the full rate this way.
+    Turn(Turn),
+}
+
+/// One replan, for the flight log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplanEvent {
+    /// When, seconds.
+    pub time: f64,
+    /// Where the vehicle was.
+    pub pose: Pose,
+    /// The estimate planned around.
+    pub estimate: Estimate,
+    /// The track it came from.
+    pub track: u32,
+    /// Every avoidance circle of the plan, as used (after inflation rules).
+    pub avoidance: Vec<Circle>,
+    /// Whether a path was found.
+    pub feasible: bool,
+}
+
+/// The online planner's state in one episode.
+#[derive(Debug)]
+pub struct OnlinePlanner {
+    config: OnlineConfig,
+    turn_radius: f64,
+    goal: Pose,
+    graph: TangentGraph,
+    track: ObstacleTrack,
+    tracks_started: u32,
+    current: Option<(Estimate, u32)>,
+    remembered: Vec<Estimate>,
+    turning: Option<Turn>,
+    avoid: Vec<Circle>,
+    replans: u32,
+    infeasible: u32,
+    detections: u32,
+    events: Vec<ReplanEvent>,
+}
+
+impl OnlinePlanner {
+    /// A planner for one episode towards `goal`, for a vehicle of `turn_radius` metres.
+    /// The config must have been validated.
+    pub fn new(config: OnlineConfig, turn_radius: f64, goal: Pose) -> OnlinePlanner {
+        OnlinePlanner {
+            config,
+            turn_radius,
+            goal,
+            graph: TangentGraph::new(),
+            track: ObstacleTrack { points: Vec::with_capacity(1024), ..ObstacleTrack::default() },
+            tracks_started: 0,
+            current: None,
+            remembered: Vec::new(),
+            turning: None,
+            avoid: Vec::new(),
+            replans: 0,
+            infeasible: 0,
+            detections: 0,
+            events: Vec::new(),
+        }
+    }
+
+    /// Replans counted so far (every estimate that triggered a plan, feasible or not).
+    pub fn replans(&self) -> u32 {
+        self.replans
+    }
+
+    /// Replans that found no path.
+    pub fn infeasible_replans(&self) -> u32 {
+        self.infeasible
+    }
+
+    /// Detections so far (hits within the safe distance).
+    pub fn detections(&self) -> u32 {
+        self.detections
+    }
+
+    /// Every replan so far.
+    pub fn events(&self) -> &[ReplanEvent] {
+        &self.events
+    }
+
+    /// The active track.
+    pub fn track(&self) -> &ObstacleTrack {
+        &self.track
+    }
+
+    /// One sensor tick at time `now` (seconds) and pose `pose`, with the forward
+    /// sensor's hit point and distance if it hit; `last_turn` is how the vehicle
+    /// turned over the last tick (`None`: straight).
+    pub fn tick(&mut self, now: f64, pose: Pose, hit: Option<(DVec2, f64)>, last_turn: Option<Turn>) -> Decision {
+        if let Some((p, _)) = hit.filter(|(_, d)| *d <= self.config.safe_distance) {
+            self.detections += 1;
+            self.associate(now, p);
+            if !self.avoided(p) {
+                self.track.estimates += 1;
+                self.replans += 1;
+                return self.replan(now, pose, last_turn, true);
+            }
+        }
+        if self.turning.is_some() {
+            // Retry with the same track and k from the new pose (not a replan).
+            return self.replan(now, pose, last_turn, false);
+        }
+        Decision::Keep
+    }
+
+    fn associate(&mut self, now: f64, p: DVec2) {
+        let active = !self.track.points.is_empty() && now - self.track.last_detection <= self.config.track_timeout;
+        let gated = self.config.track_gate.is_some_and(|g| self.track.points.iter().all(|q| q.distance(p) > g));
+        if !active || gated {
+            if let (Memory::All, Some((e, _))) = (self.config.memory, self.current) {
+                if !self.remembered.contains(&e) {
+                    self.remembered.push(e);
+                }
+            }
+            self.track.points.clear();
+            self.track.estimates = 0;
+            self.track.id = self.tracks_started;
+            self.tracks_started += 1;
+        }
+        self.track.points.push(p);
+        self.track.last_detection = now;
+    }
+
+    /// Whether `p` is inside the avoidance circle of the current estimate or, with
+    /// `memory = "all"`, of a remembered one.
+    fn avoided(&self, p: DVec2) -> bool {
+        let inflate = |e: &Estimate| e.circle.center.distance(p) <= e.circle.radius + self.config.clearance;
+        self.current.is_some_and(|(e, _)| inflate(&e))
+            || (self.config.memory == Memory::All && self.remembered.iter().any(inflate))
+    }
+
+    /// The current track's estimate for a vehicle at `pose`, with the goal guard.
+    fn make_estimate(&self, pose: Pose) -> Estimate {
+        let c = &self.config;
+        let (x, h) = (pose.position, pose.direction());
+        let e = estimate(&c.estimator, &self.track.points, self.track.estimates, x, h, self.turn_radius, c.clearance);
+        self.goal_guard(e, x, h)
+    }
+
+    /// If both goal turning circles overlap the avoidance circle, pull the radius back
+    /// towards the core's, just enough that one is clear by [`GUARD_MARGIN`], never
+    /// below the core's.
+    fn goal_guard(&self, e: Estimate, x: DVec2, h: DVec2) -> Estimate {
+        let r = self.turn_radius;
+        let goal_circles = [Turn::Left, Turn::Right].map(|t| self.goal.turning_circle(r, t).circle());
+        let clear = |e: &Estimate| {
+            let reach = e.circle.radius + self.config.clearance + r + GUARD_MARGIN;
+            goal_circles.iter().any(|g| g.center.distance(e.circle.center) >= reach)
+        };
+        if clear(&e) {
+            return e;
+        }
+        let at = |radius| with_radius(e.core, e.core_kind, e.k, radius, &self.track.points, x, h);
+        let floor = at(e.core.radius);
+        if !clear(&floor) {
+            return floor;
+        }
+        // Bisection for the largest radius that clears a goal circle.
+        let (mut lo, mut hi) = (e.core.radius, e.circle.radius);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if clear(&at(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        at(lo)
+    }
+
+    /// The avoidance circle of `e` for a vehicle at `x`: inflated by the clearance, or
+    /// less so that the vehicle is just outside; `None` if the vehicle is inside the
+    /// estimate itself.
+    fn avoidance(&self, e: &Estimate, x: DVec2) -> Option<Circle> {
+        let d = e.circle.center.distance(x);
+        let full = e.circle.radius + self.config.clearance;
+        if d >= full + GUARD_MARGIN {
+            return Some(Circle::new(e.circle.center, full));
+        }
+        let shrunk = d - GUARD_MARGIN;
+        (shrunk >= e.circle.radius).then(|| Circle::new(e.circle.center, shrunk))
+    }
+
+    fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, count: bool) -> Decision {
+        let e = self.make_estimate(pose);
+        self.current = Some((e, self.track.id));
+        self.avoid.clear();
+        let mut inside = false;
+        let estimates = std::iter::once(&e).chain(match self.config.memory {
+            Memory::All => self.remembered.as_slice(),
+            Memory::Current => &[],
+        });
+        for est in estimates {
+            match self.avoidance(est, pose.position) {
+                Some(c) => self.avoid.push(c),
+                None => inside = true,
+            }
+        }
+        let plan = if inside { None } else { self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok() };
+        if count {
+            if plan.is_none() {
+                self.infeasible += 1;
+            }
+            self.events.push(ReplanEvent {
+                time: now,
+                pose,
+                estimate: e,
+                track: self.track.id,
+                avoidance: self.avoid.clone(),
+                feasible: plan.is_some(),
+            });
+        }
+        match plan {
+            Some(path) => {
+                self.turning = None;
+                Decision::Follow(path)
+            }
+            None => {
+                let side = match self.turning {
+                    Some(side) => side,
+                    None => turn_away(pose, e.circle.center, last_turn),
+                };
+                self.turning = Some(side);
+                Decision::Turn(side)
+            }
+        }
+    }
+}
+
+/// The side to turn away from an estimate centred at `center`: the side it is not
+/// on, or against the last tick's turn when it lies on the heading line.
+fn turn_away(pose: Pose, center: DVec2, last_turn: Option<Turn>) -> Turn {
+    let h = pose.direction();
+    let to = center - pose.position;
+    let len = to.length();
+    let sin = if len > 0.0 { h.perp_dot(to) / len } else { 0.0 };
+    if sin.abs() >= 1e-3 {
+        if sin > 0.0 { Turn::Right } else { Turn::Left }
+    } else {
+        match last_turn {
+            Some(t) => t.opposite(),
+            None => Turn::Left,
+        }
+    }
+}

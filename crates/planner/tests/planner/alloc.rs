@@ -1,0 +1,69 @@
+//! Per-tick work allocates nothing: a counting allocator around steady-state ticks.
+
+#![allow(unsafe_code)] // a counting global allocator
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use geometry::{DVec2, Pose};
+use planner::{EstimatorConfig, Flight, FlightConfig, OnlineConfig, PlannerChoice, Vehicle};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sensor::{Obstacle, SensorConfig, World};
+
+struct Counting;
+
+thread_local! {
+    // Only this thread's allocations count: other tests run on other threads.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.try_with(Cell::get).unwrap_or(false) {
+            let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn ticks_without_replans_allocate_nothing() {
+    // Obstacles beside the route: sensed never (the ray looks ahead), checked every
+    // tick by the swept collision and clearance queries.
+    let world = World::new(
+        (0..20).map(|i| Obstacle::rectangle(DVec2::new(10.0 * i as f64, 15.0), 4.0, 4.0, 0.2).unwrap()).collect(),
+    );
+    let config = FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.5 },
+        sensor: SensorConfig::forward(30.0),
+        sensor_rate: 20.0,
+        planner: PlannerChoice::Online(OnlineConfig {
+            estimator: EstimatorConfig::default(),
+            ..OnlineConfig::default()
+        }),
+        max_time: None,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut flight = Flight::new(&world, Pose::new(0.0, 0.0, 0.0), Pose::new(200.0, 0.0, 0.0), config).unwrap();
+    flight.step(&mut rng);
+    COUNTING.with(|c| c.set(true));
+    let mut ticks = 0;
+    while flight.step(&mut rng).is_none() && ticks < 1500 {
+        ticks += 1;
+    }
+    COUNTING.with(|c| c.set(false));
+    let allocations = ALLOCATIONS.with(Cell::get);
+    assert!(ticks > 1000, "{ticks} ticks");
+    assert_eq!(allocations, 0, "{allocations} allocations in {ticks} ticks");
+}

@@ -1,0 +1,147 @@
+//! Whole flights: the paper's scenes, the invariants of every replan, the Fig 5 claim
+//! for round obstacles, the Fig 6(b) collision, and determinism.
+
+use geometry::{DVec2, Pose, Turn};
+use planner::{
+    CoreKind, EstimatorConfig, Fit, Flight, FlightConfig, FlightLog, GUARD_MARGIN, OnlineConfig, Outcome,
+    PlannerChoice, Vehicle, fly,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sensor::{Obstacle, SensorConfig, World};
+
+fn config(turn_radius: f64, safe_distance: f64, estimator: EstimatorConfig) -> FlightConfig {
+    FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius, body_radius: 0.0 },
+        sensor: SensorConfig::forward(30.0),
+        sensor_rate: 20.0,
+        planner: PlannerChoice::Online(OnlineConfig { safe_distance, estimator, ..OnlineConfig::default() }),
+        max_time: None,
+    }
+}
+
+fn start() -> Pose {
+    Pose::new(0.0, 0.0, 0.0)
+}
+
+fn goal() -> Pose {
+    Pose::new(120.0, 0.0, 0.0)
+}
+
+/// Flies step by step, asserting the invariants of SPEC §3.3 step 4 at every replan:
+/// the estimate contains every point of its track; the vehicle is outside every
+/// avoidance circle it plans around; the goal guard holds.
+fn fly_checked(world: &World, config: FlightConfig) -> FlightLog {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut flight = Flight::new(world, start(), goal(), config).unwrap();
+    let mut seen = 0;
+    let r = config.vehicle.turn_radius;
+    let PlannerChoice::Online(online) = config.planner else { panic!("online only") };
+    while flight.step(&mut rng).is_none() {
+        let planner = flight.online_planner().unwrap();
+        for event in &planner.events()[seen..] {
+            let e = event.estimate;
+            assert!(e.contains_all(&planner.track().points), "estimate misses a track point at t = {}", event.time);
+            for c in &event.avoidance {
+                assert!(
+                    c.center.distance(event.pose.position) >= c.radius + GUARD_MARGIN * 0.5,
+                    "vehicle inside an avoidance circle at t = {}",
+                    event.time
+                );
+            }
+            let reach = e.circle.radius + online.clearance + r;
+            let clear = [Turn::Left, Turn::Right]
+                .iter()
+                .any(|t| goal().turning_circle(r, *t).center.distance(e.circle.center) >= reach);
+            assert!(clear || e.circle.radius <= e.core.radius + 1e-9, "goal guard broken at t = {}", event.time);
+        }
+        seen = planner.events().len();
+    }
+    flight.into_log()
+}
+
+fn rectangle_world() -> World {
+    World::new(vec![Obstacle::rectangle(DVec2::new(60.0, 2.0), 16.0, 24.0, 0.3).unwrap()])
+}
+
+#[test]
+fn fig6_like_scene_succeeds_with_a_large_safe_distance() {
+    for r in [3.0, 5.0, 8.0] {
+        let log = fly_checked(&rectangle_world(), config(r, 15.0, EstimatorConfig::default()));
+        assert_eq!(log.outcome, Outcome::Success, "r = {r}: {:?}", log.metrics);
+        assert!(log.metrics.replans >= 1);
+        assert!(log.metrics.min_clearance > 0.0);
+        assert!(log.metrics.flown_length > 120.0);
+        let end = log.end;
+        assert!(end.position.distance(goal().position) < 1e-6);
+    }
+}
+
+#[test]
+fn fig6b_too_small_safe_distance_collides() {
+    // Paper Fig 6(b), r = 5 m: seen 2 m ahead, no turn clears the obstacle; seen 15 m
+    // ahead, it is flown around.
+    let world = rectangle_world();
+    let log =
+        fly(&world, start(), goal(), config(5.0, 2.0, EstimatorConfig::default()), &mut ChaCha8Rng::seed_from_u64(1))
+            .unwrap();
+    assert_eq!(log.outcome, Outcome::Collision, "{:?}", log.metrics);
+    assert!(log.metrics.infeasible_replans >= 1);
+    assert_eq!(log.metrics.min_clearance, 0.0);
+    let log = fly_checked(&world, config(5.0, 15.0, EstimatorConfig::default()));
+    assert_eq!(log.outcome, Outcome::Success, "{:?}", log.metrics);
+}
+
+// Paper Fig 5: with the shape known to be round, the first estimate made from three
+// well-spaced points is the obstacle itself, and no replan on it follows.
+#[test]
+fn round_obstacle_third_estimate_is_the_obstacle() {
+    let (center, radius) = (DVec2::new(60.0, 3.0), 10.0);
+    let world = World::new(vec![Obstacle::circle(center, radius).unwrap()]);
+    let estimator = EstimatorConfig { fit: Fit::Circumcircle, ..EstimatorConfig::default() };
+    let log = fly_checked(&world, config(5.0, 15.0, estimator));
+    assert_eq!(log.outcome, Outcome::Success, "{:?}", log.metrics);
+    let first = log.replans.iter().position(|e| e.estimate.core_kind == CoreKind::Circumcircle);
+    let i = first.expect("a circumcircle estimate is made");
+    let e = log.replans[i].estimate;
+    assert!(e.circle.center.distance(center) < 1e-6, "{:?}", e.circle);
+    assert!((e.circle.radius - radius).abs() < 1e-6);
+    assert!(log.replans[i + 1..].iter().all(|later| later.track != log.replans[i].track), "a replan followed it");
+}
+
+#[test]
+fn same_inputs_same_log() {
+    let world = rectangle_world();
+    let cfg = config(5.0, 15.0, EstimatorConfig::default());
+    let a = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let b = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let strip = |mut l: FlightLog| {
+        l.metrics.compute_us = 0.0;
+        l
+    };
+    assert_eq!(strip(a), strip(b));
+}
+
+#[test]
+fn known_map_baseline_flies_its_path() {
+    let world = rectangle_world();
+    let cfg = FlightConfig {
+        planner: PlannerChoice::Known { clearance: 2.0 },
+        ..config(5.0, 15.0, EstimatorConfig::default())
+    };
+    let log = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    assert_eq!(log.outcome, Outcome::Success);
+    let known = log.known_path.as_ref().unwrap().length();
+    assert!((log.metrics.flown_length - known).abs() < 1e-9, "{} vs {known}", log.metrics.flown_length);
+}
+
+#[test]
+fn bad_config_is_rejected() {
+    let world = rectangle_world();
+    let mut cfg = config(5.0, 15.0, EstimatorConfig::default());
+    cfg.planner = PlannerChoice::Online(OnlineConfig { safe_distance: 40.0, ..OnlineConfig::default() });
+    assert!(Flight::new(&world, start(), goal(), cfg).is_err(), "safe_distance above sensor_range");
+    let mut cfg = config(5.0, 15.0, EstimatorConfig::default());
+    cfg.vehicle.speed = 0.0;
+    assert!(Flight::new(&world, start(), goal(), cfg).is_err());
+}
