@@ -332,11 +332,13 @@ impl<'w> Flight<'w> {
         let (world, body) = (self.world, v.body_radius);
         let mut collided = false;
         let mut clearance = self.metrics.min_clearance;
+        // One exact query per piece gives both the clearance and the collision.
+        let contact = body.max(sensor::CONTACT_EPS);
         let mut check = |segment: &Segment| {
             if let Some((_, d)) = world.segment_clearance(segment) {
                 clearance = clearance.min(d);
+                collided |= d < contact;
             }
-            collided |= world.segment_collision(segment, body).is_some();
         };
         let (advanced, finished) = match &mut self.mode {
             Mode::Follow { path, s } => {

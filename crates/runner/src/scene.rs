@@ -1,0 +1,69 @@
+//! Scene variants: the fixed obstacles jittered per seed, and/or a seeded random
+//! field, the same for every cell and planner of a seed (common random numbers, so
+//! that cells are compared on the same scenes).
+
+use geometry::DVec2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sensor::{Obstacle, SensorError, World};
+
+use crate::config::Experiment;
+
+/// Attempts to draw a jitter that keeps start and goal outside every obstacle.
+const JITTER_ATTEMPTS: usize = 100;
+
+/// SplitMix64 of a sequence of words: independent-looking seeds from structured ones.
+pub fn mix(words: &[u64]) -> u64 {
+    let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
+    for w in words {
+        let mut z = h ^ w.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        h = z ^ (z >> 31);
+    }
+    h
+}
+
+/// The world of scene seed `seed`; `jittered = false` gives the scene as written (the
+/// pictures), with the field of `seed` if there is one.
+///
+/// # Errors
+/// A field that cannot be placed, or a jitter that cannot keep start and goal free.
+pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World, SensorError> {
+    let mut obstacles: Vec<Obstacle> = Vec::new();
+    let jitter = experiment.file.scene.jitter.filter(|_| jittered);
+    match jitter {
+        None => obstacles.extend(experiment.obstacles.iter().cloned()),
+        Some(j) => {
+            let mut rng = ChaCha8Rng::seed_from_u64(mix(&[experiment.file.seed, seed, 1]));
+            let mut placed = false;
+            for _ in 0..JITTER_ATTEMPTS {
+                obstacles.clear();
+                for o in &experiment.obstacles {
+                    let uniform = |rng: &mut ChaCha8Rng, a: f64| if a > 0.0 { rng.random_range(-a..=a) } else { 0.0 };
+                    let shift = DVec2::new(uniform(&mut rng, j.position), uniform(&mut rng, j.position));
+                    let rotation = uniform(&mut rng, j.rotation);
+                    let scale = 1.0 + uniform(&mut rng, j.scale);
+                    obstacles.push(o.transformed(shift, rotation, scale)?);
+                }
+                let (s, g) = (experiment.start.position, experiment.goal.position);
+                if obstacles.iter().all(|o| !o.contains(s) && !o.contains(g)) {
+                    placed = true;
+                    break;
+                }
+            }
+            if !placed {
+                return Err(SensorError::CannotPlace {
+                    index: 0,
+                    requested: experiment.obstacles.len(),
+                    attempts: JITTER_ATTEMPTS,
+                });
+            }
+        }
+    }
+    if let Some(field) = &experiment.field {
+        let random = field.generate(mix(&[experiment.file.seed, seed, 2]))?;
+        obstacles.extend(random.obstacles().iter().cloned());
+    }
+    Ok(World::new(obstacles))
+}

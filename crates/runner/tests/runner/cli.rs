@@ -1,0 +1,114 @@
+//! The command line on real files: outputs, determinism across thread counts, exit
+//! codes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn runner() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runner"))
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+}
+
+/// `episodes.csv` without its one non-deterministic column.
+fn without_compute_us(csv: &str) -> String {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let skip = header.iter().position(|c| *c == "compute_us").unwrap();
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    let mut out = String::new();
+    for record in reader.records() {
+        let record = record.unwrap();
+        let fields: Vec<&str> = record.iter().enumerate().filter(|(i, _)| *i != skip).map(|(_, f)| f).collect();
+        out.push_str(&fields.join("|"));
+        out.push('\n');
+    }
+    out
+}
+
+fn run_into(dir: &Path, threads: usize) -> String {
+    let status = runner()
+        .arg(data("small.toml"))
+        .args(["--threads", &threads.to_string(), "--no-progress", "--out"])
+        .arg(dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    std::fs::read_to_string(dir.join("episodes.csv")).unwrap()
+}
+
+#[test]
+fn header_is_exactly_the_specified_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = run_into(dir.path(), 2);
+    let spec = "experiment,cell,seed,planner,turn_radius,safe_distance,sensor_range,r1,growth,outcome,flown_length,known_length,length_ratio,replans,infeasible_replans,detections,min_clearance,flight_time,compute_us";
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with(spec), "{header}");
+    // Extra columns follow, path_deviation among them.
+    assert!(header[spec.len()..].split(',').any(|c| c == "path_deviation"));
+    // 4 cells x 2 planners x 12 seeds.
+    assert_eq!(csv.lines().count(), 1 + 96);
+    for f in ["summary.csv", "manifest.json", "trend.png"] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn one_and_two_threads_give_identical_episodes() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let one = run_into(a.path(), 1);
+    let two = run_into(b.path(), 2);
+    assert_eq!(without_compute_us(&one), without_compute_us(&two));
+    let summary = |d: &Path| std::fs::read_to_string(d.join("summary.csv")).unwrap();
+    assert_eq!(summary(a.path()), summary(b.path()));
+}
+
+#[test]
+fn plan_prints_length_then_segments() {
+    let out = runner().arg("plan").arg(data("small.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let length: f64 = lines.next().unwrap().strip_prefix("length=").unwrap().parse().unwrap();
+    assert!(length >= 150.0);
+    let segments: Vec<&str> = lines.collect();
+    assert!(!segments.is_empty() && segments.iter().all(|l| l.starts_with("line ") || l.starts_with("arc ")));
+    // The segment lengths add up to the length.
+    let sum: f64 = segments.iter().map(|l| l.rsplit("length=").next().unwrap().parse::<f64>().unwrap()).sum();
+    assert!((sum - length).abs() < 1e-9);
+}
+
+#[test]
+fn fly_prints_metrics_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("fly.png");
+    let out = runner().arg("fly").arg(data("small.toml")).arg("--plot").arg(&png).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.lines().any(|l| l.starts_with("outcome=")));
+    assert!(text.lines().any(|l| l.starts_with("flown_length=")));
+    assert!(png.is_file());
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"x\"\nseeds = { count = 1 }\n[scene]\nstart = [0, 0, 0]\ngoal = [10, 0, 0]\nbogus = 1\n",
+    )
+    .unwrap();
+    let out = runner().arg(&bad).args(["--out"]).arg(dir.path().join("out")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("bad.toml") && err.contains("bogus"), "{err}");
+    assert!(!dir.path().join("out").join("episodes.csv").exists());
+}
