@@ -248,12 +248,13 @@ fn draw_paths(
     Ok(())
 }
 
-/// One series of a trend plot: `(x, mean, ci95)` points.
+/// One series of a trend plot: `(x, value, low, high)` points, the interval drawn as a
+/// bar.
 pub struct Trend {
     /// Legend label.
     pub label: String,
     /// Points, sorted by x.
-    pub points: Vec<(f64, f64, f64)>,
+    pub points: Vec<(f64, f64, f64, f64)>,
 }
 
 /// Draws a metric against a parameter, mean with 95% CI bars, into `file` (PNG).
@@ -264,12 +265,11 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
     register_font();
     let finite = series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for &(x, m, ci) in finite {
-        let ci = if ci.is_finite() { ci } else { 0.0 };
+    for &(x, m, lo, hi) in finite {
         x0 = x0.min(x);
         x1 = x1.max(x);
-        y0 = y0.min(m - ci);
-        y1 = y1.max(m + ci);
+        y0 = y0.min(if lo.is_finite() { lo } else { m });
+        y1 = y1.max(if hi.is_finite() { hi } else { m });
     }
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
@@ -308,11 +308,11 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
             chart
                 .draw_series(pts.iter().map(|&p| plotters::element::Circle::new(p, 5, colour.filled())))
                 .map_err(err)?;
-            for &(x, m, ci) in s.points.iter().filter(|p| p.1.is_finite() && p.2.is_finite()) {
+            for &(x, _, lo, hi) in s.points.iter().filter(|p| p.1.is_finite() && p.2.is_finite() && p.3.is_finite()) {
                 let bar = vec![
-                    PathElement::new(vec![(x, m - ci), (x, m + ci)], style),
-                    PathElement::new(vec![(x - dx, m - ci), (x + dx, m - ci)], style),
-                    PathElement::new(vec![(x - dx, m + ci), (x + dx, m + ci)], style),
+                    PathElement::new(vec![(x, lo), (x, hi)], style),
+                    PathElement::new(vec![(x - dx, lo), (x + dx, lo)], style),
+                    PathElement::new(vec![(x - dx, hi), (x + dx, hi)], style),
                 ];
                 chart.draw_series(bar).map_err(err)?;
             }

@@ -164,6 +164,20 @@ fn planner_shown(spec: &PlotFile, name: &str) -> bool {
     spec.planners.as_ref().is_none_or(|ps| ps.iter().any(|p| p == name))
 }
 
+/// A success rate and its 95% Wilson score interval (sensible at 0 and 1, where the
+/// normal approximation collapses to a point).
+pub fn wilson(successes: u64, count: u64) -> (f64, f64, f64) {
+    if count == 0 {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    let (n, z) = (count as f64, 1.96f64);
+    let p = successes as f64 / n;
+    let denominator = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denominator;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denominator;
+    (p, (centre - half).max(0.0), (centre + half).min(1.0))
+}
+
 /// Draws every figure of the experiment into `dir`.
 ///
 /// # Errors
@@ -271,14 +285,15 @@ fn trend_figure(experiment: &Experiment, totals: &Totals, spec: &PlotFile, file:
                 None => pooled.push((xv, g.count, g.successes, metric)),
             }
         }
-        let mut points: Vec<(f64, f64, f64)> = pooled
+        let mut points: Vec<(f64, f64, f64, f64)> = pooled
             .into_iter()
             .map(|(xv, count, successes, metric)| {
                 if y == "success_rate" {
-                    let rate = successes as f64 / count.max(1) as f64;
-                    (xv, rate, 1.96 * (rate * (1.0 - rate) / count.max(1) as f64).sqrt())
+                    let (rate, lo, hi) = wilson(successes, count);
+                    (xv, rate, lo, hi)
                 } else {
-                    (xv, metric.mean(), metric.ci95())
+                    let (m, ci) = (metric.mean(), metric.ci95());
+                    (xv, m, m - ci, m + ci)
                 }
             })
             .collect();
@@ -299,5 +314,6 @@ fn trend_figure(experiment: &Experiment, totals: &Totals, spec: &PlotFile, file:
         "success_rate" => "success rate".to_string(),
         other => other.to_string(),
     };
-    plot::trend(file, &title, &axis_label(x), &format!("{y_label}, mean ± 95% CI"), &series)
+    let interval = if y == "success_rate" { "95% Wilson interval" } else { "mean ± 95% CI" };
+    plot::trend(file, &title, &axis_label(x), &format!("{y_label}, {interval}"), &series)
 }
