@@ -2,6 +2,7 @@
 //! figures and the command line. This crate owns all I/O; the planners know nothing of
 //! files.
 
+pub mod check;
 pub mod config;
 pub mod output;
 pub mod plot;

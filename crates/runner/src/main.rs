@@ -46,6 +46,20 @@ enum Command {
         /// A scene or experiment file (its unjittered scene and first cell).
         scene: PathBuf,
     },
+    /// Re-runs every experiment under a folder and compares each episode with the
+    /// committed results: outcome and replan counts exactly, flown and known-map
+    /// lengths within 1e-9 relative. Prints a table of what moved and exits 1.
+    Check {
+        /// Where the experiment files are.
+        #[arg(long, default_value = "experiments")]
+        experiments: PathBuf,
+        /// Where the committed results are (`<results>/<name>/episodes.csv`).
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Flies one episode on a scene and prints its metrics.
     Fly {
         /// A scene or experiment file (its unjittered scene, first cell).
@@ -78,6 +92,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly { scene, planner, plot }) => fly(scene, planner.as_deref(), plot.as_deref()),
+        Some(Command::Check { experiments, results, threads }) => check(experiments, results, *threads),
         None => run(&cli),
     };
     match result {
@@ -177,6 +192,49 @@ fn fly(path: &Path, planner: Option<&str>, plot: Option<&Path>) -> Result<(), Fa
             .map_err(run_failed)?;
     }
     Ok(())
+}
+
+fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(), Failure> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(experiments)
+        .with_context(|| format!("cannot read the experiments folder {}", experiments.display()))
+        .map_err(bad_input)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(bad_input(anyhow::anyhow!("no experiment files in {}", experiments.display())));
+    }
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(run_failed)?;
+    let mut all = Vec::new();
+    let clock = Instant::now();
+    for file in &files {
+        let experiment = load(file)?;
+        let committed = results.join(&experiment.file.name).join("episodes.csv");
+        let moved = pool.install(|| runner::check::compare(&experiment, &committed)).map_err(run_failed)?;
+        eprintln!(
+            "check {}: {} episodes, {}",
+            experiment.file.name,
+            experiment.episode_count(),
+            if moved.is_empty() { "unchanged".to_string() } else { format!("{} differences", moved.len()) }
+        );
+        all.extend(moved);
+    }
+    if all.is_empty() {
+        eprintln!(
+            "check: {} experiments match {} ({:.1} s)",
+            files.len(),
+            results.display(),
+            clock.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
+    print!("{}", runner::check::table(&all));
+    Err(run_failed(anyhow::anyhow!(
+        "{} values moved; if the change is meant to move them, run scripts/update-results.sh and commit the results with the reason",
+        all.len()
+    )))
 }
 
 fn run(cli: &Cli) -> Result<(), Failure> {

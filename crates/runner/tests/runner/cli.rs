@@ -112,3 +112,33 @@ fn bad_input_exits_2_naming_the_file() {
     assert!(err.contains("bad.toml") && err.contains("bogus"), "{err}");
     assert!(!dir.path().join("out").join("episodes.csv").exists());
 }
+
+#[test]
+fn check_passes_on_fresh_results_and_names_a_moved_episode() {
+    let root = tempfile::tempdir().unwrap();
+    let (experiments, results) = (root.path().join("experiments"), root.path().join("results"));
+    std::fs::create_dir_all(&experiments).unwrap();
+    std::fs::copy(data("small.toml"), experiments.join("small.toml")).unwrap();
+    run_into(&results.join("small"), 2);
+    let check = || {
+        runner().arg("check").arg("--experiments").arg(&experiments).arg("--results").arg(&results).output().unwrap()
+    };
+    let out = check();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Move one episode's replan count in the committed results.
+    let csv_path = results.join("small").join("episodes.csv");
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<String> = lines[5].split(',').map(String::from).collect();
+    let (cell, seed) = (fields[1].clone(), fields[2].clone());
+    fields[13] = (fields[13].parse::<u32>().unwrap() + 7).to_string();
+    lines[5] = fields.join(",");
+    std::fs::write(&csv_path, lines.join("\n") + "\n").unwrap();
+    let out = check();
+    assert_eq!(out.status.code(), Some(1));
+    let table = String::from_utf8(out.stdout).unwrap();
+    let moved: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(moved.len(), 1, "{table}");
+    let row: Vec<&str> = moved[0].split_whitespace().collect();
+    assert_eq!((row[0], row[1], row[2], row[4]), ("small", cell.as_str(), seed.as_str(), "replans"), "{table}");
+}
