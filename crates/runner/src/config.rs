@@ -591,6 +591,8 @@ impl Cell {
 pub struct Experiment {
     /// Where it was read from.
     pub path: PathBuf,
+    /// Its text, as read.
+    pub source: String,
     /// The file as parsed (for the manifest).
     pub file: ExperimentFile,
     /// Every cell, in order.
@@ -641,7 +643,9 @@ impl Experiment {
             field: Some(field.to_string()),
             message,
         };
-        resolve(path, file, &fail)
+        let mut experiment = resolve(path, file, &fail)?;
+        experiment.source = text.to_string();
+        Ok(experiment)
     }
 
     /// Episodes: cells x planners x seeds.
@@ -833,7 +837,8 @@ fn resolve(
         }
     };
     let cells = cells(&file, fail)?;
-    let experiment = Experiment { path: path.to_path_buf(), file, cells, obstacles, start, goal, field };
+    let experiment =
+        Experiment { path: path.to_path_buf(), source: String::new(), file, cells, obstacles, start, goal, field };
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",

@@ -7,6 +7,7 @@ pub mod config;
 pub mod output;
 pub mod plot;
 pub mod report;
+pub mod resume;
 pub mod scene;
 pub mod stats;
 pub mod sweep;

@@ -11,7 +11,7 @@ use geometry::Segment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use runner::config::Experiment;
 use runner::sweep::{self, COLUMNS, Totals};
-use runner::{output, report, scene};
+use runner::{output, report, resume, scene};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -35,6 +35,10 @@ struct Cli {
     /// No progress bar (it is hidden anyway when standard error is not a terminal).
     #[arg(long)]
     no_progress: bool,
+    /// Finish an interrupted run: keep the episodes its partial episodes.csv holds
+    /// and run the rest (the result is identical to an uninterrupted run).
+    #[arg(long)]
+    resume: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -267,20 +271,49 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     );
     bar.set_message(experiment.file.name.clone());
 
+    // A scene that cannot be built is bad input: find out before writing anything.
+    scene::world(&experiment, experiment.file.seeds.start, true).map_err(|e| {
+        bad_input(anyhow::anyhow!("{}: scene seed {}: {e}", path.display(), experiment.file.seeds.start))
+    })?;
+
     let clock = Instant::now();
     let csv_file = dir.join("episodes.csv");
     let tmp = output::temporary(&csv_file);
-    let mut totals = Totals::new(&experiment);
-    {
+    let meta = resume::meta_file(&tmp);
+    let (mut totals, done, file, has_header) = if cli.resume {
+        let resumed = resume::read(&experiment, &experiment.source, &tmp).map_err(bad_input)?;
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&tmp)
+            .and_then(|f| f.set_len(resumed.valid_bytes).map(|()| f))
+            .with_context(|| format!("cannot reopen {}", tmp.display()))
+            .map_err(run_failed)?;
+        eprintln!("{}: resuming after {} of {} episodes", experiment.file.name, resumed.done, total);
+        (resumed.totals, resumed.done, file, resumed.valid_bytes > 0)
+    } else {
+        std::fs::write(&meta, resume::fingerprint(&experiment.source))
+            .with_context(|| format!("cannot write {}", meta.display()))
+            .map_err(bad_input)?;
         let file = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot write {}", tmp.display()))
             .map_err(bad_input)?;
+        (Totals::new(&experiment), 0, file, false)
+    };
+    bar.inc(done);
+    {
+        use std::io::{Seek, SeekFrom};
+        let mut file = file;
+        file.seek(SeekFrom::End(0)).map_err(run_failed)?;
         let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        writer.write_record(COLUMNS).map_err(run_failed)?;
-        pool.install(|| sweep::run(&experiment, 0, &mut writer, &mut totals, &|n| bar.inc(n))).map_err(run_failed)?;
+        if !has_header {
+            writer.write_record(COLUMNS).map_err(run_failed)?;
+        }
+        pool.install(|| sweep::run(&experiment, done, &mut writer, &mut totals, &|n| bar.inc(n)))
+            .map_err(run_failed)?;
         writer.flush().map_err(run_failed)?;
     }
     output::commit(&tmp, &csv_file).map_err(run_failed)?;
+    let _ = std::fs::remove_file(&meta);
     bar.finish_and_clear();
     let wall = clock.elapsed().as_secs_f64();
     report::summary(&experiment, &totals, &dir.join("summary.csv")).map_err(run_failed)?;
@@ -294,7 +327,7 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         totals.collisions,
         totals.timeouts,
         wall,
-        totals.episodes as f64 / wall.max(1e-9),
+        (totals.episodes - done) as f64 / wall.max(1e-9),
         threads,
         dir.display(),
         if figures.is_empty() { String::new() } else { format!(" (figures: {})", figures.join(", ")) }

@@ -40,7 +40,7 @@ pub const COLUMNS: [&str; 21] = [
 ];
 
 /// Episodes computed in parallel between two writes; bounds memory.
-pub const BATCH: usize = 2048;
+pub const BATCH: usize = 512;
 
 /// Where an episode sits in the experiment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,3 +1,4 @@
 //! End-to-end tests of the `runner` binary.
 
 mod cli;
+mod interrupt;
