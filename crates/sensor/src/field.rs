@@ -159,10 +159,9 @@ impl FieldSpec {
         let (lo, hi) = self.region;
         // Keep the enclosing circle inside the region where the region allows it.
         let margin = DVec2::splat(size).min((hi - lo) / 2.0);
-        let center = DVec2::new(
-            rng.random_range(lo.x + margin.x..=hi.x - margin.x),
-            rng.random_range(lo.y + margin.y..=hi.y - margin.y),
-        );
+        // A fraction of the free span, not a range that round-off could leave empty.
+        let span = (hi - lo - 2.0 * margin).max(DVec2::ZERO);
+        let center = lo + margin + DVec2::new(rng.random::<f64>(), rng.random::<f64>()) * span;
         match kind {
             0 => Obstacle::circle(center, size),
             1 => {

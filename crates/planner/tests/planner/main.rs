@@ -4,6 +4,7 @@
 mod alloc;
 mod flights;
 mod known_map;
+mod robustness;
 
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 

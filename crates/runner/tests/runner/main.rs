@@ -1,4 +1,5 @@
 //! End-to-end tests of the `runner` binary.
 
+mod bad_input;
 mod cli;
 mod interrupt;

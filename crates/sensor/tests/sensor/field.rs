@@ -60,7 +60,7 @@ fn golden_fingerprint() {
     assert_eq!(fingerprint(&world), GOLDEN, "fingerprint {:#018x}", fingerprint(&world));
 }
 
-const GOLDEN: u64 = 0x238e_8125_f277_0416;
+const GOLDEN: u64 = 0x1d67_b052_b2a1_97d3;
 
 #[test]
 fn keep_outs_gaps_and_region_are_honoured() {

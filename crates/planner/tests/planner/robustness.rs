@@ -1,0 +1,122 @@
+//! No panics: 10,000 seeded random episodes over random fields and parameters,
+//! extreme ones included (turning radius near zero, huge fields, obstacles touching
+//! each other, start and goal inside keep-outs or obstacles), with no NaN in any metric
+//! and the time limit always ending the run.
+
+use geometry::{Circle, DVec2, Pose};
+use planner::{EstimatorConfig, Fit, FlightConfig, Memory, OnlineConfig, Outcome, PlannerChoice, Vehicle, fly};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
+
+fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    (rng.random_range(lo.ln()..hi.ln())).exp()
+}
+
+fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
+    let extent = if rng.random_bool(0.1) { log_uniform(rng, 500.0, 5000.0) } else { log_uniform(rng, 20.0, 300.0) };
+    let start = Pose::new(0.0, 0.0, rng.random_range(-10.0..10.0));
+    let goal = Pose::new(extent, rng.random_range(-extent..extent) * 0.3, rng.random_range(-10.0..10.0));
+    let size = log_uniform(rng, 0.05, 20.0);
+    let spec = FieldSpec {
+        count: rng.random_range(0..30),
+        region: (DVec2::new(-0.2 * extent, -0.5 * extent), DVec2::new(1.2 * extent, 0.5 * extent)),
+        shapes: ShapeMix {
+            circle: rng.random(),
+            rectangle: rng.random(),
+            convex: rng.random(),
+            l_shape: rng.random(),
+            u_shape: rng.random(),
+        },
+        size: (size * 0.5, size),
+        rotate: rng.random_bool(0.7),
+        // Keep-outs of zero: obstacles may sit on the start or goal; gaps of zero:
+        // obstacles may touch.
+        keep_out: if rng.random_bool(0.5) {
+            vec![Circle::new(start.position, 0.0), Circle::new(goal.position, 0.0)]
+        } else {
+            vec![Circle::new(start.position, 10.0), Circle::new(goal.position, 10.0)]
+        },
+        min_gap: if rng.random_bool(0.5) { 0.0 } else { rng.random_range(0.0..5.0) },
+        max_attempts: 50,
+    };
+    let world = spec.generate(rng.random()).unwrap_or_else(|_| World::empty());
+    let turn_radius = if rng.random_bool(0.1) { log_uniform(rng, 1e-4, 1e-2) } else { log_uniform(rng, 0.5, 40.0) };
+    let range = log_uniform(rng, 1.0, 100.0);
+    let r1 = log_uniform(rng, 0.01, 100.0);
+    let fits = [Fit::None, Fit::Circumcircle, Fit::LeastSquares];
+    let online = OnlineConfig {
+        estimator: EstimatorConfig {
+            r1,
+            growth: rng.random_range(1.0..6.0),
+            r_max: r1 * rng.random_range(1.0..20.0),
+            fit: fits[rng.random_range(0..3)],
+        },
+        safe_distance: range * rng.random_range(0.05..=1.0),
+        track_timeout: log_uniform(rng, 0.01, 20.0),
+        clearance: rng.random_range(0.0..10.0),
+        memory: if rng.random_bool(0.5) { Memory::Current } else { Memory::All },
+        track_gate: rng.random_bool(0.2).then(|| log_uniform(rng, 0.1, 50.0)),
+    };
+    let speed = log_uniform(rng, 0.5, 30.0);
+    let sensor_rate = log_uniform(rng, 1.0, 50.0);
+    let straight = start.position.distance(goal.position) / speed;
+    let config = FlightConfig {
+        vehicle: Vehicle {
+            speed,
+            turn_radius,
+            body_radius: if rng.random_bool(0.3) { rng.random_range(0.0..2.0) } else { 0.0 },
+        },
+        sensor: SensorConfig {
+            range,
+            rays: 1,
+            field_of_view: 0.0,
+            noise_std: if rng.random_bool(0.3) { rng.random_range(0.0..1.0) } else { 0.0 },
+            dropout: if rng.random_bool(0.3) { rng.random_range(0.0..0.5) } else { 0.0 },
+        },
+        sensor_rate,
+        planner: if rng.random_bool(0.1) {
+            PlannerChoice::Known { clearance: online.clearance }
+        } else {
+            PlannerChoice::Online(online)
+        },
+        // The default (ten times the straight-line time), capped to keep the test short.
+        max_time: Some((10.0 * straight).min(3000.0 / sensor_rate)),
+    };
+    (world, start, goal, config)
+}
+
+#[test]
+fn ten_thousand_random_episodes_never_panic() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let mut outcomes = [0usize; 3];
+    let episodes = 10_000;
+    for i in 0..episodes {
+        let (world, start, goal, config) = random_episode(&mut rng);
+        let mut episode_rng = ChaCha8Rng::seed_from_u64(i);
+        let log = fly(&world, start, goal, config, &mut episode_rng).unwrap_or_else(|e| panic!("episode {i}: {e}"));
+        let m = log.metrics;
+        for (name, v) in [
+            ("flown_length", m.flown_length),
+            ("min_clearance", m.min_clearance),
+            ("flight_time", m.flight_time),
+            ("compute_us", m.compute_us),
+        ] {
+            assert!(!v.is_nan(), "episode {i}: {name} is NaN");
+        }
+        assert!(m.flown_length.is_finite() && m.flight_time.is_finite(), "episode {i}: {m:?}");
+        let limit = config.max_time.unwrap() + 1.0 / config.sensor_rate + 1e-9;
+        assert!(m.flight_time <= limit, "episode {i}: flew {} s past the limit {limit}", m.flight_time);
+        assert!(log.end.position.is_finite());
+        outcomes[match log.outcome {
+            Outcome::Success => 0,
+            Outcome::Collision => 1,
+            Outcome::Timeout => 2,
+        }] += 1;
+    }
+    println!(
+        "random episodes flown: {episodes} ({} successes, {} collisions, {} timeouts), no panic, no NaN",
+        outcomes[0], outcomes[1], outcomes[2]
+    );
+    assert!(outcomes.iter().all(|&n| n > 0), "every outcome should occur: {outcomes:?}");
+}

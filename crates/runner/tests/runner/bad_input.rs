@@ -1,0 +1,135 @@
+//! Bad input, table-driven: each case gives a message naming the file (and the line
+//! and key where there is one), exit code 2, and no output file.
+
+use std::path::Path;
+use std::process::Command;
+
+const BASE: &str = r#"name = "t"
+seeds = { count = 2 }
+
+[scene]
+start = [0.0, 0.0, 0.0]
+goal = [60.0, 0.0, 0.0]
+
+[[scene.obstacles]]
+shape = "circle"
+center = [30.0, 3.0]
+radius = 4.0
+"#;
+
+/// (name, file text, what the message must contain, whether it must give a line).
+fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
+    let with = |extra: &str| format!("{BASE}\n{extra}\n");
+    vec![
+        ("malformed toml", "name = \"t\nseeds = 3\n".into(), "", true),
+        ("unknown field", with("[vehicle]\nwingspan = 3.0"), "wingspan", true),
+        ("wrong type", with("[vehicle]\nspeed = \"fast\""), "vehicle.speed", true),
+        ("zero turn radius", with("[vehicle]\nturn_radius = 0.0"), "vehicle.turn_radius", true),
+        ("negative speed", with("[vehicle]\nspeed = -2.0"), "vehicle.speed", true),
+        ("negative body radius", with("[vehicle]\nbody_radius = -0.5"), "body_radius", true),
+        ("nan safe distance", with("[[planners]]\nsafe_distance = nan"), "safe_distance", true),
+        ("infinite sensor range", with("[sensor]\nrange = inf"), "sensor", true),
+        ("zero sensor rate", with("[sensor]\nrate = 0.0"), "sensor.rate", true),
+        ("dropout of one", with("[sensor]\ndropout = 1.0"), "dropout", true),
+        ("negative obstacle radius", BASE.replace("radius = 4.0", "radius = -4.0"), "scene.obstacles[0]", true),
+        ("safe distance above range", with("[[planners]]\nsafe_distance = 40.0"), "must not exceed sensor_range", true),
+        ("growth below one", with("[[planners]]\ngrowth = 0.5"), "growth", true),
+        ("negative clearance", with("[[planners]]\nclearance = -1.0"), "clearance", true),
+        ("zero track timeout", with("[[planners]]\ntrack_timeout = 0.0"), "track_timeout", true),
+        ("unknown fit", with("[[planners]]\nfit = \"magic\""), "fit", true),
+        ("unknown memory", with("[[planners]]\nmemory = \"some\""), "memory", true),
+        ("zero max time", with("max_time = 0.0"), "max_time", false),
+        ("empty sweep list", with("[[sweep]]\nname = \"a\"\nturn_radius = []"), "the sweep list is empty", true),
+        (
+            "swept negative radius",
+            with("[[sweep]]\nname = \"a\"\nturn_radius = [3.0, -1.0]"),
+            "sweep[0].turn_radius",
+            true,
+        ),
+        ("empty seed range", BASE.replace("count = 2", "count = 0"), "seed range is empty", true),
+        (
+            "start inside an obstacle",
+            BASE.replace("center = [30.0, 3.0]", "center = [0.0, 1.0]"),
+            "start pose is inside",
+            true,
+        ),
+        (
+            "goal inside an obstacle",
+            BASE.replace("center = [30.0, 3.0]", "center = [59.0, 0.0]"),
+            "goal pose is inside",
+            true,
+        ),
+        ("jitter scale of 1.5", with("[scene.jitter]\nscale = 1.5"), "scene.jitter.scale", true),
+        (
+            "field that cannot be placed",
+            with(
+                "[scene.field]\ncount = 400\nregion = [[10.0, -5.0], [50.0, 5.0]]\nsize = [2.0, 3.0]\nmin_gap = 1.0\nmax_attempts = 20",
+            ),
+            "could not place obstacle",
+            false,
+        ),
+        ("too many episodes", BASE.replace("count = 2", "count = 1000000000000"), "above the limit of 50000000", true),
+        (
+            "too many obstacles",
+            with("[scene.field]\ncount = 10000000\nregion = [[10.0, -5.0], [50.0, 5.0]]\nsize = [2.0, 3.0]"),
+            "above the limit of 20000",
+            true,
+        ),
+        (
+            "too many cells",
+            with(&format!("[[sweep]]\nname = \"a\"\nturn_radius = [{}]\nsafe_distance = [{}]", list(400), list(400))),
+            "above the limit of 100000",
+            true,
+        ),
+        ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
+    ]
+}
+
+fn list(n: usize) -> String {
+    (0..n).map(|i| format!("{}.0", 1 + i % 10)).collect::<Vec<_>>().join(", ")
+}
+
+fn run(file: &Path, out: &Path) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_runner"))
+        .arg(file)
+        .arg("--no-progress")
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn every_bad_input_is_named_and_exits_2_with_no_output() {
+    let root = tempfile::tempdir().unwrap();
+    let cases = cases();
+    for (i, (name, text, needle, line)) in cases.iter().enumerate() {
+        let file = root.path().join(format!("case{i}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = root.path().join(format!("out{i}"));
+        let (code, err) = run(&file, &out);
+        assert_eq!(code, Some(2), "{name}: exit code {code:?}, stderr {err}");
+        assert!(err.contains(&format!("case{i}.toml")), "{name}: the file is not named: {err}");
+        assert!(err.contains(needle), "{name}: {needle:?} not in {err}");
+        if *line {
+            assert!(err.contains(&format!("case{i}.toml:")), "{name}: no line number: {err}");
+        }
+        assert!(!out.join("episodes.csv").exists(), "{name}: an output file was written");
+        let stray = std::fs::read_dir(&out).map(|d| d.count()).unwrap_or(0);
+        assert!(stray <= 1, "{name}: files left in the output folder");
+    }
+    // An output folder that cannot be written: under a regular file.
+    let blocker = root.path().join("a-file");
+    std::fs::write(&blocker, "").unwrap();
+    let good = root.path().join("good.toml");
+    std::fs::write(&good, BASE).unwrap();
+    let (code, err) = run(&good, &blocker.join("out"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("cannot be created"), "{err}");
+    // A missing file.
+    let (code, err) = run(&root.path().join("missing.toml"), &root.path().join("o"));
+    assert_eq!(code, Some(2));
+    assert!(err.contains("missing.toml") && err.contains("cannot read"), "{err}");
+    println!("bad inputs tried: {} (all exit 2, named, nothing written)", cases.len() + 2);
+}
