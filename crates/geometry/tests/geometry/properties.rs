@@ -184,3 +184,33 @@ proptest! {
         prop_assert!((total - (b - a)).abs() < 1e-9, "{} vs {}", total, b - a);
     }
 }
+
+proptest! {
+    #![proptest_config(fixed_config(3000))]
+
+    // Extreme magnitudes: coordinates from 1e-6 to 1e9 m, radii from 1e-6 to 1e6 m,
+    // headings up to 1e9 rad. Either a valid path (finite, non-negative, no shorter
+    // than the chord, ending at the goal to the precision the magnitudes allow) or a
+    // typed NotRepresentable, never a NaN or a panic.
+    #[test]
+    fn extreme_magnitudes_give_valid_paths_or_typed_errors(
+        scale in (-6.0..9.0f64).prop_map(|e| 10f64.powf(e)),
+        r in (-6.0..6.0f64).prop_map(|e| 10f64.powf(e)),
+        a in (-1.0..1.0f64, -1.0..1.0f64, -1e9..1e9f64),
+        b in (-1.0..1.0f64, -1.0..1.0f64, -1e9..1e9f64),
+    ) {
+        let start = Pose::new(a.0 * scale, a.1 * scale, a.2);
+        let goal = Pose::new(b.0 * scale, b.1 * scale, b.2);
+        match DubinsPath::shortest(start, goal, r) {
+            Ok(p) => {
+                let len = p.length();
+                prop_assert!(len.is_finite() && len >= 0.0);
+                prop_assert!(len >= start.position.distance(goal.position) * (1.0 - 1e-9));
+                let end = p.end_pose();
+                let tol = 1e-9 * (scale + r + 1.0) * 1e3;
+                prop_assert!(end.position.distance(goal.position) <= tol, "end off by {}", end.position.distance(goal.position));
+            }
+            Err(e) => prop_assert_eq!(e, geometry::GeometryError::NotRepresentable),
+        }
+    }
+}
