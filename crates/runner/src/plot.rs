@@ -6,7 +6,7 @@ use std::path::Path as FsPath;
 use std::sync::Once;
 
 use geometry::{Circle, DVec2, Path, Pose};
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use sensor::{Footprint, World};
@@ -51,6 +51,24 @@ pub struct Flight<'a> {
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("drawing failed: {e}")
+}
+
+/// The legend box, the same on every figure.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 18))
+        .position(position)
+        .draw()
+        .map_err(err)
 }
 
 fn circle_points(c: &Circle, n: usize) -> Vec<(f64, f64)> {
@@ -237,15 +255,7 @@ fn draw_paths(
             )))
             .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 18))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// One series of a trend plot: `(x, value, low, high)` points, the interval drawn as a
@@ -317,14 +327,7 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
                 chart.draw_series(bar).map_err(err)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 18))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use planner::Outcome;
+use planner::{Metrics, Outcome};
 
 use crate::config::Experiment;
 use crate::sweep::{COLUMNS, EpisodeId, Row, Totals, episodes};
@@ -103,14 +103,16 @@ fn row(experiment: &Experiment, episode: EpisodeId, r: &csv::StringRecord) -> an
         episode,
         planner: planner.clone(),
         outcome,
-        flown_length: parse_f64(field("flown_length")),
+        metrics: Metrics {
+            flown_length: parse_f64(field("flown_length")),
+            replans: count("replans")?,
+            infeasible_replans: count("infeasible_replans")?,
+            detections: count("detections")?,
+            min_clearance: parse_f64(field("min_clearance")),
+            flight_time: parse_f64(field("flight_time")),
+            compute_us: parse_f64(field("compute_us")),
+        },
         known_length: parse_f64(field("known_length")),
-        replans: count("replans")?,
-        infeasible_replans: count("infeasible_replans")?,
-        detections: count("detections")?,
-        min_clearance: parse_f64(field("min_clearance")),
-        flight_time: parse_f64(field("flight_time")),
-        compute_us: parse_f64(field("compute_us")),
         path_deviation: parse_f64(field("path_deviation")),
     })
 }

@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use geometry::{Path, Pose};
-use planner::{FlightLog, Outcome, TangentGraph, avoidance_circles, fly};
+use planner::{FlightLog, Metrics, Outcome, TangentGraph, avoidance_circles, fly};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -78,22 +78,10 @@ pub struct Row {
     pub planner: String,
     /// How it ended.
     pub outcome: Outcome,
-    /// Metres.
-    pub flown_length: f64,
+    /// The flight's metrics.
+    pub metrics: Metrics,
     /// Metres (NaN when the known-map planner finds no path).
     pub known_length: f64,
-    /// Replans.
-    pub replans: u32,
-    /// Infeasible replans.
-    pub infeasible_replans: u32,
-    /// Detections.
-    pub detections: u32,
-    /// Metres.
-    pub min_clearance: f64,
-    /// Seconds.
-    pub flight_time: f64,
-    /// Microseconds.
-    pub compute_us: f64,
     /// Metres (NaN without a known path).
     pub path_deviation: f64,
 }
@@ -101,7 +89,7 @@ pub struct Row {
 impl Row {
     /// Flown over known-map length.
     pub fn length_ratio(&self) -> f64 {
-        self.flown_length / self.known_length
+        self.metrics.flown_length / self.known_length
     }
 }
 
@@ -133,15 +121,15 @@ pub fn record(experiment: &Experiment, row: &Row) -> Vec<String> {
         opt(p.online.estimator.r1),
         opt(p.online.estimator.growth),
         row.outcome.name().to_string(),
-        num(row.flown_length),
+        num(row.metrics.flown_length),
         num(row.known_length),
         num(row.length_ratio()),
-        row.replans.to_string(),
-        row.infeasible_replans.to_string(),
-        row.detections.to_string(),
-        num(row.min_clearance),
-        num(row.flight_time),
-        format!("{:.0}", row.compute_us),
+        row.metrics.replans.to_string(),
+        row.metrics.infeasible_replans.to_string(),
+        row.metrics.detections.to_string(),
+        num(row.metrics.min_clearance),
+        num(row.metrics.flight_time),
+        format!("{:.0}", row.metrics.compute_us),
         num(row.path_deviation),
         cell.sweep.clone(),
     ]
@@ -187,19 +175,12 @@ pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<(Row, 
     let reference = known_path(&world, start, goal, cell);
     let known_length = reference.as_ref().map_or(f64::NAN, Path::length);
     let path_deviation = reference.as_ref().map_or(f64::NAN, |r| path_deviation(&log, start.heading, r));
-    let m = log.metrics;
     let row = Row {
         episode,
         planner: cell.planners[episode.planner].name.clone(),
         outcome: log.outcome,
-        flown_length: m.flown_length,
+        metrics: log.metrics,
         known_length,
-        replans: m.replans,
-        infeasible_replans: m.infeasible_replans,
-        detections: m.detections,
-        min_clearance: m.min_clearance,
-        flight_time: m.flight_time,
-        compute_us: m.compute_us,
         path_deviation,
     };
     Ok((row, log))
@@ -232,15 +213,15 @@ impl Group {
         match row.outcome {
             Outcome::Success => {
                 self.successes += 1;
-                self.flown_length.push(row.flown_length);
+                self.flown_length.push(row.metrics.flown_length);
                 self.length_ratio.push(row.length_ratio());
                 self.path_deviation.push(row.path_deviation);
             }
             Outcome::Collision => self.collisions += 1,
             Outcome::Timeout => {}
         }
-        self.replans.push(f64::from(row.replans));
-        self.min_clearance.push(row.min_clearance);
+        self.replans.push(f64::from(row.metrics.replans));
+        self.min_clearance.push(row.metrics.min_clearance);
     }
 
     /// The running statistic of a metric by its CSV name.
