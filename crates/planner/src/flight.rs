@@ -188,6 +188,7 @@ pub struct Flight<'w> {
     planner: Option<OnlinePlanner>,
     pose: Pose,
     time: f64,
+    ticks: u64,
     dt: f64,
     max_time: f64,
     mode: Mode,
@@ -233,7 +234,8 @@ impl<'w> Flight<'w> {
         let compute_us = clock.elapsed().as_secs_f64() * 1e6;
         let metrics = Metrics {
             flown_length: 0.0,
-            replans: 0,
+            // A known-map planner with no path: one plan, infeasible.
+            replans: u32::from(done.is_some()),
             infeasible_replans: u32::from(done.is_some()),
             detections: 0,
             min_clearance: world.clearance(start.position).map_or(f64::INFINITY, |(_, c)| c.max(0.0)),
@@ -248,6 +250,7 @@ impl<'w> Flight<'w> {
             planner,
             pose: start,
             time: 0.0,
+            ticks: 0,
             dt: 1.0 / config.sensor_rate,
             max_time,
             mode: Mode::Follow { path, s: 0.0 },
@@ -342,14 +345,20 @@ impl<'w> Flight<'w> {
         };
         let (advanced, finished) = match &mut self.mode {
             Mode::Follow { path, s } => {
-                let advance = step.min(path.length() - *s).max(0.0);
-                for (piece, _) in path.pieces(*s, *s + advance) {
+                // Snapped to the end, so that round-off never leaves a sliver of path
+                // (and an extra tick) before the goal.
+                let finishing = path.length() - *s <= step;
+                let end = if finishing { path.length() } else { *s + step };
+                let mut turn = None;
+                for (piece, _) in path.pieces(*s, end) {
                     check(&piece);
+                    turn = piece.turn();
                 }
-                *s += advance;
-                self.last_turn = path.pieces(*s - advance, *s).last().and_then(|(p, _)| p.turn());
+                let advance = (end - *s).max(0.0);
+                *s = end;
+                self.last_turn = turn;
                 self.pose = path.pose_at(*s).unwrap_or(self.pose);
-                (advance, *s >= path.length())
+                (advance, finishing)
             }
             Mode::Turn { arc, heading } => {
                 let start = arc.length();
@@ -364,7 +373,13 @@ impl<'w> Flight<'w> {
         };
         self.metrics.min_clearance = clearance;
         self.metrics.flown_length += advanced;
-        self.time += advanced / v.speed;
+        // Time from the tick count, not a running sum, so that the association window
+        // and the time limit do not drift with round-off; a finishing tick counts the
+        // part of it flown. A collision tick counts whole (its motion is checked as a
+        // whole, so the contact point is not located).
+        self.ticks += 1;
+        self.time =
+            if finished { (self.ticks - 1) as f64 * self.dt + advanced / v.speed } else { self.ticks as f64 * self.dt };
         if collided {
             self.done = Some(Outcome::Collision);
         } else if finished {

@@ -139,6 +139,9 @@ pub struct OnlinePlanner {
     remembered: Vec<Estimate>,
     turning: Option<Turn>,
     avoid: Vec<Circle>,
+    /// Per estimate of the last plan, the avoidance circle it used (see
+    /// [`OnlinePlanner::avoided`]).
+    planned: Vec<Circle>,
     replans: u32,
     infeasible: u32,
     detections: u32,
@@ -160,6 +163,7 @@ impl OnlinePlanner {
             remembered: Vec::new(),
             turning: None,
             avoid: Vec::new(),
+            planned: Vec::new(),
             replans: 0,
             infeasible: 0,
             detections: 0,
@@ -232,10 +236,12 @@ impl OnlinePlanner {
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with
     /// `memory = "all"`, of a remembered one.
+    ///
+    /// "Avoidance circle" is the one the last plan used: shrunk if the vehicle was
+    /// inside the full inflation then (the path only keeps out of the shrunk one), the
+    /// full one if the vehicle was inside the estimate and no plan existed.
     fn avoided(&self, p: DVec2) -> bool {
-        let inflate = |e: &Estimate| e.circle.center.distance(p) <= e.circle.radius + self.config.clearance;
-        self.current.is_some_and(|(e, _)| inflate(&e))
-            || (self.config.memory == Memory::All && self.remembered.iter().any(inflate))
+        self.planned.iter().any(|c| c.center.distance(p) <= c.radius)
     }
 
     /// The current track's estimate for a vehicle at `pose`, with the goal guard.
@@ -286,14 +292,22 @@ impl OnlinePlanner {
         if d >= full + GUARD_MARGIN {
             return Some(Circle::new(e.circle.center, full));
         }
-        let shrunk = d - GUARD_MARGIN;
-        (shrunk >= e.circle.radius).then(|| Circle::new(e.circle.center, shrunk))
+        // Shrunk to leave the vehicle 1e-3 m outside, never below R; inside R there is
+        // no plan.
+        (d >= e.circle.radius).then(|| Circle::new(e.circle.center, (d - GUARD_MARGIN).max(e.circle.radius)))
     }
 
     fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, count: bool) -> Decision {
-        let e = self.make_estimate(pose);
-        self.current = Some((e, self.track.id));
+        // A retry re-makes the estimate of the same track and k for the new pose; if a
+        // new track has started but made no estimate yet, the estimate being turned
+        // away from stays as it is.
+        let (e, track) = match self.current {
+            Some(current) if !count && self.track.estimates == 0 => current,
+            _ => (self.make_estimate(pose), self.track.id),
+        };
+        self.current = Some((e, track));
         self.avoid.clear();
+        self.planned.clear();
         let mut inside = false;
         let estimates = std::iter::once(&e).chain(match self.config.memory {
             Memory::All => self.remembered.as_slice(),
@@ -301,8 +315,14 @@ impl OnlinePlanner {
         });
         for est in estimates {
             match self.avoidance(est, pose.position) {
-                Some(c) => self.avoid.push(c),
-                None => inside = true,
+                Some(c) => {
+                    self.avoid.push(c);
+                    self.planned.push(c);
+                }
+                None => {
+                    inside = true;
+                    self.planned.push(Circle::new(est.circle.center, est.circle.radius + self.config.clearance));
+                }
             }
         }
         let plan = if inside { None } else { self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok() };
@@ -314,7 +334,7 @@ impl OnlinePlanner {
                 time: now,
                 pose,
                 estimate: e,
-                track: self.track.id,
+                track,
                 avoidance: self.avoid.clone(),
                 feasible: plan.is_some(),
             });
@@ -325,9 +345,10 @@ impl OnlinePlanner {
                 Decision::Follow(path)
             }
             None => {
+                // A new infeasible estimate picks its side; a retry keeps turning.
                 let side = match self.turning {
-                    Some(side) => side,
-                    None => turn_away(pose, e.circle.center, last_turn),
+                    Some(side) if !count => side,
+                    _ => turn_away(pose, e.circle.center, last_turn),
                 };
                 self.turning = Some(side);
                 Decision::Turn(side)

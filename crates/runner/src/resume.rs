@@ -11,11 +11,13 @@ use planner::{Metrics, Outcome};
 use crate::config::Experiment;
 use crate::sweep::{COLUMNS, EpisodeId, Row, Totals, episodes};
 
-/// The fingerprint of an experiment's source text and of this runner's version: a
-/// partial run is resumed only by the same experiment and runner.
+/// The fingerprint of an experiment's source text and of this runner's executable
+/// (its bytes, so a rebuild with other code counts as another runner): a partial run
+/// is resumed only by the same experiment and the same runner.
 pub fn fingerprint(source: &str) -> String {
+    let exe = std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in source.bytes().chain(env!("CARGO_PKG_VERSION").bytes()) {
+    for b in source.bytes().chain(exe) {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }

@@ -162,7 +162,10 @@ pub fn path_deviation(log: &FlightLog, start_heading: f64, reference: &Path) -> 
 /// # Errors
 /// A scene variant that cannot be built (an impossible field or jitter).
 pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<(Row, FlightLog), String> {
-    let world = world(experiment, episode.seed, true).map_err(|e| format!("scene seed {}: {e}", episode.seed))?;
+    let at = || {
+        format!("episode {} (cell {}, planner {}, seed {})", episode.id, episode.cell, episode.planner, episode.seed)
+    };
+    let world = world(experiment, episode.seed, true).map_err(|e| format!("{}: scene: {e}", at()))?;
     let cell = &experiment.cells[episode.cell];
     let (start, goal) = (experiment.start, experiment.goal);
     let mut rng = ChaCha8Rng::seed_from_u64(mix(&[
@@ -171,7 +174,7 @@ pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<(Row, 
         episode.planner as u64,
         episode.seed,
     ]));
-    let log = fly(&world, start, goal, cell.flight(episode.planner), &mut rng).map_err(|e| e.to_string())?;
+    let log = fly(&world, start, goal, cell.flight(episode.planner), &mut rng).map_err(|e| format!("{}: {e}", at()))?;
     let reference = known_path(&world, start, goal, cell);
     let known_length = reference.as_ref().map_or(f64::NAN, Path::length);
     let path_deviation = reference.as_ref().map_or(f64::NAN, |r| path_deviation(&log, start.heading, r));
