@@ -220,10 +220,10 @@ impl OnlinePlanner {
         let active = !self.track.points.is_empty() && now - self.track.last_detection <= self.config.track_timeout;
         let gated = self.config.track_gate.is_some_and(|g| self.track.points.iter().all(|q| q.distance(p) > g));
         if !active || gated {
-            if let (Memory::All, Some((e, _))) = (self.config.memory, self.current) {
-                if !self.remembered.contains(&e) {
-                    self.remembered.push(e);
-                }
+            if let (Memory::All, Some((e, _))) = (self.config.memory, self.current)
+                && !self.remembered.contains(&e)
+            {
+                self.remembered.push(e);
             }
             self.track.points.clear();
             self.track.estimates = 0;
