@@ -197,6 +197,9 @@ pub struct Flight<'w> {
     last_turn: Option<Turn>,
     known_path: Option<Path>,
     done: Option<Outcome>,
+    /// Per-tick buffers, allocated once.
+    readings: Vec<sensor::Reading>,
+    hits: Vec<(geometry::DVec2, f64)>,
 }
 
 impl<'w> Flight<'w> {
@@ -259,6 +262,8 @@ impl<'w> Flight<'w> {
             last_turn: None,
             known_path,
             done,
+            readings: Vec::with_capacity(config.sensor.rays as usize),
+            hits: Vec::with_capacity(config.sensor.rays as usize),
         })
     }
 
@@ -288,9 +293,11 @@ impl<'w> Flight<'w> {
             return self.done;
         }
         if let Some(planner) = &mut self.planner {
-            let hit = self.sensor.forward(self.world, self.pose, rng).map(|h| (h.point, h.distance));
+            self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+            self.hits.clear();
+            self.hits.extend(self.readings.iter().map(|r| (r.hit.point, r.hit.distance)));
             let clock = Instant::now();
-            let decision = planner.tick(self.time, self.pose, hit, self.last_turn);
+            let decision = planner.tick(self.time, self.pose, &self.hits, self.last_turn);
             self.metrics.compute_us += clock.elapsed().as_secs_f64() * 1e6;
             match decision {
                 Decision::Keep => {}

@@ -196,18 +196,25 @@ impl OnlinePlanner {
         &self.track
     }
 
-    /// One sensor tick at time `now` (seconds) and pose `pose`, with the forward
-    /// sensor's hit point and distance if it hit; `last_turn` is how the vehicle
-    /// turned over the last tick (`None`: straight).
-    pub fn tick(&mut self, now: f64, pose: Pose, hit: Option<(DVec2, f64)>, last_turn: Option<Turn>) -> Decision {
-        if let Some((p, _)) = hit.filter(|(_, d)| *d <= self.config.safe_distance) {
+    /// One sensor tick at time `now` (seconds) and pose `pose`, with the sensor's hits
+    /// as (point, distance), in ray order (one at most for the paper's forward ray);
+    /// `last_turn` is how the vehicle turned over the last tick (`None`: straight).
+    ///
+    /// With a fan, every hit within the safe distance is a detection and joins the
+    /// track in ray order; one new estimate (and one replan) is made if any of them is
+    /// outside the avoidance circles, after all have joined.
+    pub fn tick(&mut self, now: f64, pose: Pose, hits: &[(DVec2, f64)], last_turn: Option<Turn>) -> Decision {
+        let mut outside = false;
+        let safe = self.config.safe_distance;
+        for &(p, _) in hits.iter().filter(|(_, d)| *d <= safe) {
             self.detections += 1;
             self.associate(now, p);
-            if !self.avoided(p) {
-                self.track.estimates += 1;
-                self.replans += 1;
-                return self.replan(now, pose, last_turn, true);
-            }
+            outside |= !self.avoided(p);
+        }
+        if outside {
+            self.track.estimates += 1;
+            self.replans += 1;
+            return self.replan(now, pose, last_turn, true);
         }
         if self.turning.is_some() {
             // Retry with the same track and k from the new pose (not a replan).

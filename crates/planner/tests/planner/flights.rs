@@ -145,3 +145,19 @@ fn bad_config_is_rejected() {
     cfg.vehicle.speed = 0.0;
     assert!(Flight::new(&world, start(), goal(), cfg).is_err());
 }
+
+#[test]
+fn a_fan_sensor_feeds_every_ray_to_the_planner() {
+    let world = rectangle_world();
+    let single = fly_checked(&world, config(5.0, 15.0, EstimatorConfig::default()));
+    let mut fan_config = config(5.0, 15.0, EstimatorConfig::default());
+    fan_config.sensor = SensorConfig { rays: 7, field_of_view: 1.0, ..SensorConfig::forward(30.0) };
+    let fan = fly_checked(&world, fan_config);
+    assert_eq!(fan.outcome, Outcome::Success, "{:?}", fan.metrics);
+    assert!(
+        fan.metrics.detections > single.metrics.detections,
+        "{} vs {}",
+        fan.metrics.detections,
+        single.metrics.detections
+    );
+}
