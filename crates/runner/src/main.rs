@@ -169,7 +169,8 @@ fn fly(path: &Path, planner: Option<&str>, plot: Option<&Path>) -> Result<(), Fa
     println!("planner={}", cell.planners[p].name);
     println!("outcome={}", log.outcome.name());
     println!("flown_length={}", m.flown_length);
-    if let Some(k) = sweep::known_path(&world, experiment.start, experiment.goal, cell) {
+    let known = sweep::known_path(&world, experiment.start, experiment.goal, cell);
+    if let Some(k) = &known {
         println!("known_length={}", k.length());
     }
     println!("replans={}", m.replans);
@@ -179,7 +180,6 @@ fn fly(path: &Path, planner: Option<&str>, plot: Option<&Path>) -> Result<(), Fa
     println!("flight_time={}", m.flight_time);
     println!("compute_us={:.0}", m.compute_us);
     if let Some(file) = plot {
-        let known = sweep::known_path(&world, experiment.start, experiment.goal, cell);
         let flight = runner::plot::Flight {
             label: cell.planners[p].name.clone(),
             path: log.flown_path(experiment.start.heading),
