@@ -139,12 +139,26 @@ pub fn fit_circle(points: &[DVec2]) -> Result<Circle, GeometryError> {
 }
 
 /// The smallest circle containing every point of `points` (Welzl's construction,
-/// iterative, in the given order, so the answer is deterministic).
+/// iterative, on a fixed-seed shuffle of the points: expected linear time and a
+/// deterministic answer).
 ///
-/// One point gives a circle of radius zero; an empty slice gives `None`. Expected
-/// linear time for points in random order; quadratic-to-cubic for adversarial orders,
-/// which is fine for the tens to hundreds of points of a sensor track.
+/// One point gives a circle of radius zero; an empty slice gives `None`.
 pub fn min_enclosing_circle(points: &[DVec2]) -> Option<Circle> {
+    // Welzl's expected linear time needs the points in random order: points along a
+    // sensor sweep come sorted, the worst case. A fixed-seed shuffle keeps it
+    // deterministic (the circle is unique; only the work depends on the order).
+    let mut shuffled = points.to_vec();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64 ^ points.len() as u64;
+    for i in (1..shuffled.len()).rev() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        shuffled.swap(i, (state % (i as u64 + 1)) as usize);
+    }
+    welzl(&shuffled)
+}
+
+fn welzl(points: &[DVec2]) -> Option<Circle> {
     let (&first, rest) = points.split_first()?;
     let mut circle = Circle::new(first, 0.0);
     for (i, &p) in rest.iter().enumerate() {
@@ -166,6 +180,37 @@ pub fn min_enclosing_circle(points: &[DVec2]) -> Option<Circle> {
         }
     }
     Some(circle)
+}
+
+/// The convex hull of `points`, counter-clockwise (Andrew's monotone chain);
+/// collinear and repeated points are dropped. Fewer than three distinct points come
+/// back as they are (sorted).
+pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
+    let mut pts = points.to_vec();
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let mut hull: Vec<DVec2> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &DVec2>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 {
+                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
+                if (b - a).perp_dot(p - b) <= 0.0 {
+                    hull.pop();
+                } else {
+                    break;
+                }
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
 }
 
 /// Containment with a relative slack for round-off, so that boundary points computed
@@ -230,6 +275,27 @@ mod tests {
         assert_eq!(fit_circle(&line), Err(GeometryError::CollinearPoints));
         assert_eq!(fit_circle(&[DVec2::ONE; 4]), Err(GeometryError::DuplicatePoints));
         assert_eq!(fit_circle(&[DVec2::ONE, DVec2::ZERO]), Err(GeometryError::TooFewPoints { needed: 3, got: 2 }));
+    }
+
+    #[test]
+    fn hull_of_a_square_with_inner_points() {
+        let pts = [DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::ONE, DVec2::new(0.0, 1.0), DVec2::splat(0.5)];
+        let h = convex_hull(&pts);
+        assert_eq!(h.len(), 4);
+        // Counter-clockwise.
+        let area: f64 = (0..4).map(|i| h[i].perp_dot(h[(i + 1) % 4])).sum();
+        assert!((area - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn enclosing_circle_of_a_sorted_arc_is_fast_and_exact() {
+        // 20,000 points along an arc, in order: the worst order for plain Welzl.
+        let c0 = DVec2::new(5.0, -2.0);
+        let pts: Vec<DVec2> = (0..20_000).map(|i| c0 + 10.0 * direction(i as f64 * 1e-4)).collect();
+        let c = min_enclosing_circle(&pts).unwrap();
+        let chord = pts[0].distance(pts[pts.len() - 1]);
+        assert!((c.radius - chord / 2.0).abs() < 1e-9, "{} vs {}", c.radius, chord / 2.0);
+        assert!(pts.iter().all(|p| c.center.distance(*p) <= c.radius * (1.0 + 1e-9)));
     }
 
     #[test]

@@ -10,7 +10,8 @@
 //! - [`DubinsPath`]: all six Dubins words and the shortest of them.
 //! - [`Segment::distance_to_point`], [`Segment::crossings`]: exact distances and
 //!   intersections between pieces of a path and circles, for collision checks.
-//! - [`circumcircle`], [`fit_circle`], [`min_enclosing_circle`]: circles from points.
+//! - [`circumcircle`], [`fit_circle`], [`min_enclosing_circle`]: circles from points;
+//!   [`convex_hull`].
 //!
 //! Invalid input (a non-positive radius, a NaN) is a [`GeometryError`], never a NaN in
 //! the output or a panic.
@@ -35,7 +36,7 @@ mod tangent;
 pub use angle::{ANGLE_SNAP, Turn, angle_of, direction, sweep_angle, sweep_between_angles, wrap_pi};
 pub use dubins::{DubinsPath, DubinsWord};
 pub use error::GeometryError;
-pub use fit::{circumcircle, fit_circle, min_enclosing_circle};
+pub use fit::{circumcircle, convex_hull, fit_circle, min_enclosing_circle};
 pub use glam::DVec2;
 pub use path::Path;
 pub use pose::{Circle, DirectedCircle, Pose};

@@ -6,7 +6,7 @@
 //! assumed to extend behind what was seen, never in front of it, and **every estimate
 //! contains every point of its track**.
 
-use geometry::{Circle, DVec2, circumcircle, fit_circle, min_enclosing_circle};
+use geometry::{Circle, DVec2, circumcircle, convex_hull, fit_circle, min_enclosing_circle};
 
 use crate::error::{ConfigError, check_positive};
 
@@ -161,8 +161,16 @@ fn circumcircle_core(points: &[DVec2]) -> Option<Circle> {
     points.iter().all(|p| p.distance(circle.center) <= circle.radius + FIT_CONTAIN_EPS).then_some(circle)
 }
 
-/// The farthest pair of points, if at least [`FIT_MIN_OFFSET`] apart.
+/// The farthest pair of points, if at least [`FIT_MIN_OFFSET`] apart. The farthest
+/// pair lies on the convex hull, so long tracks are reduced to it first.
 fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
+    let hull;
+    let points = if points.len() > 16 {
+        hull = convex_hull(points);
+        &hull[..]
+    } else {
+        points
+    };
     let mut best: Option<(f64, DVec2, DVec2)> = None;
     for (i, p) in points.iter().enumerate() {
         for q in &points[i + 1..] {

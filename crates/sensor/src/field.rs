@@ -1,13 +1,12 @@
 //! Seeded random obstacle fields: the same seed gives the same [`World`] on every
 //! platform (ChaCha8 for the numbers, libm for the trigonometry).
 
-use geometry::{Circle, DVec2};
+use geometry::{Circle, DVec2, convex_hull};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SensorError, finite, positive};
 use crate::obstacle::Obstacle;
-use crate::polygon::convex_hull;
 use crate::world::World;
 
 /// The most obstacles a field may ask for: placement is quadratic in the count, and

@@ -190,36 +190,6 @@ fn has_crossing_edges(v: &[DVec2]) -> bool {
     false
 }
 
-/// The convex hull of `points`, counter-clockwise (Andrew's monotone chain);
-/// collinear points are dropped.
-pub(crate) fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
-    let mut pts = points.to_vec();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let mut hull: Vec<DVec2> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &DVec2>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 {
-                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
-                if (b - a).perp_dot(p - b) <= 0.0 {
-                    hull.pop();
-                } else {
-                    break;
-                }
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    hull
-}
-
 #[cfg(test)]
 #[allow(clippy::float_cmp)] // exact cases: distances of zero
 mod tests {
@@ -255,13 +225,5 @@ mod tests {
         assert!(matches!(Polygon::new(flat), Err(SensorError::InvalidPolygon { .. })));
         assert!(Polygon::new(vec![DVec2::ZERO, DVec2::ONE]).is_err());
         assert!(Polygon::new(vec![DVec2::ZERO, DVec2::NAN, DVec2::ONE]).is_err());
-    }
-
-    #[test]
-    fn hull_of_a_square_with_inner_points() {
-        let pts = [DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::ONE, DVec2::new(0.0, 1.0), DVec2::splat(0.5)];
-        let h = convex_hull(&pts);
-        assert_eq!(h.len(), 4);
-        assert!(Polygon::new(h).unwrap().is_convex());
     }
 }
