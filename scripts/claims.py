@@ -30,4 +30,5 @@ for name in ["fig6", "fig7", "fig8", "growth", "sweep"]:
             f" success {int(r['successes']):>3}/{r['count']:<3} collisions {r['collisions']:>3}"
             f"  length {fmt(r, 'flown_length'):>16}  ratio {fmt(r, 'length_ratio'):>13}"
             f"  deviation {fmt(r, 'path_deviation'):>13}  replans {fmt(r, 'replans'):>12}"
+            f"  fitted {fmt(r, 'fitted_estimates'):>12}"
         )

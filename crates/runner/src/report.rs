@@ -14,7 +14,8 @@ use crate::stats::Running;
 use crate::sweep::{Totals, known_path, num};
 
 /// The metrics `summary.csv` reports, each as mean, std and 95% CI.
-pub const SUMMARY_METRICS: [&str; 5] = ["flown_length", "length_ratio", "path_deviation", "replans", "min_clearance"];
+pub const SUMMARY_METRICS: [&str; 6] =
+    ["flown_length", "length_ratio", "path_deviation", "replans", "min_clearance", "fitted_estimates"];
 
 /// A short legend name for a key and its value with units.
 pub fn label(key: &str, value: &str) -> String {

@@ -116,5 +116,6 @@ fn row(experiment: &Experiment, episode: EpisodeId, r: &csv::StringRecord) -> an
         },
         known_length: parse_f64(field("known_length")),
         path_deviation: parse_f64(field("path_deviation")),
+        fitted_estimates: count("fitted_estimates")?,
     })
 }

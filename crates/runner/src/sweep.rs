@@ -15,7 +15,7 @@ use crate::scene::{mix, world};
 use crate::stats::Running;
 
 /// The columns of `episodes.csv`, SPEC §5's first, then ours.
-pub const COLUMNS: [&str; 21] = [
+pub const COLUMNS: [&str; 22] = [
     "experiment",
     "cell",
     "seed",
@@ -37,6 +37,7 @@ pub const COLUMNS: [&str; 21] = [
     "compute_us",
     "path_deviation",
     "sweep",
+    "fitted_estimates",
 ];
 
 /// Episodes computed in parallel between two writes; bounds memory.
@@ -84,6 +85,9 @@ pub struct Row {
     pub known_length: f64,
     /// Metres (NaN without a known path).
     pub path_deviation: f64,
+    /// Estimates whose core was a circle fit (circumcircle or least squares) rather
+    /// than the enclosing circle.
+    pub fitted_estimates: u32,
 }
 
 impl Row {
@@ -132,6 +136,7 @@ pub fn record(experiment: &Experiment, row: &Row) -> Vec<String> {
         format!("{:.0}", row.metrics.compute_us),
         num(row.path_deviation),
         cell.sweep.clone(),
+        row.fitted_estimates.to_string(),
     ]
 }
 
@@ -185,6 +190,8 @@ pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<(Row, 
         metrics: log.metrics,
         known_length,
         path_deviation,
+        fitted_estimates: log.replans.iter().filter(|r| r.estimate.core_kind != planner::CoreKind::Enclosing).count()
+            as u32,
     };
     Ok((row, log))
 }
@@ -208,6 +215,8 @@ pub struct Group {
     pub replans: Running,
     /// Over all episodes.
     pub min_clearance: Running,
+    /// Over all episodes.
+    pub fitted_estimates: Running,
 }
 
 impl Group {
@@ -225,6 +234,7 @@ impl Group {
         }
         self.replans.push(f64::from(row.metrics.replans));
         self.min_clearance.push(row.metrics.min_clearance);
+        self.fitted_estimates.push(f64::from(row.fitted_estimates));
     }
 
     /// The running statistic of a metric by its CSV name.
@@ -235,6 +245,7 @@ impl Group {
             "path_deviation" => &self.path_deviation,
             "replans" => &self.replans,
             "min_clearance" => &self.min_clearance,
+            "fitted_estimates" => &self.fitted_estimates,
             _ => return None,
         })
     }
