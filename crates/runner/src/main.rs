@@ -18,7 +18,7 @@ use runner::{output, report, resume, scene};
     name = "runner",
     version,
     about = "Batch experiments for Dubins-path obstacle avoidance: seeded, parallel, reproducible.",
-    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
+    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
