@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Measures every figure the README quotes, side by side where they are ratios.
+# Slow (several minutes) and noisy on a shared machine: compare ratios from one run.
+#
+#   scripts/bench.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo bench -p geometry --bench dubins      # ours vs dubins_paths, 10,000 queries
+cargo bench -p sensor --bench ray           # first hit at 10 / 100 / 1,000 obstacles
+cargo bench -p planner --bench planning     # known-map 10 / 50 / 200, replan, episode
+cargo build --release -p runner
+if command -v hyperfine >/dev/null; then
+  hyperfine -w 1 -r 5 'target/release/runner experiments/sweep.toml --no-progress --out /tmp/dubins-avoid-sweep'
+  hyperfine -w 1 -r 7 'scripts/update-results.sh >/dev/null 2>&1'
+  git checkout -- results  # the timing runs rewrote compute_us
+else
+  echo "hyperfine not found (Debian package hyperfine): skipping the end-to-end timings"
+fi
