@@ -11,8 +11,8 @@ cargo bench -p planner --bench planning     # known-map 10 / 50 / 200, replan, e
 cargo build --release -p runner
 if command -v hyperfine >/dev/null; then
   hyperfine -w 1 -r 5 'target/release/runner experiments/sweep.toml --no-progress --out /tmp/dubins-avoid-sweep'
-  hyperfine -w 1 -r 7 'scripts/update-results.sh >/dev/null 2>&1'
-  git checkout -- results  # the timing runs rewrote compute_us
+  # The whole reproduction, into a scratch folder (results/ is left alone).
+  hyperfine -w 1 -r 7 'for f in experiments/*.toml; do target/release/runner "$f" --no-progress --out "/tmp/dubins-avoid-repro/$(basename "$f" .toml)" 2>/dev/null; done'
 else
   echo "hyperfine not found (Debian package hyperfine): skipping the end-to-end timings"
 fi
