@@ -36,6 +36,11 @@ pub const TOUCH_EPS: f64 = 1e-9;
 /// State bit: closed by the search.
 const CLOSED: u8 = 1;
 
+/// Verdicts of `TangentGraph::line_free`.
+const UNKNOWN: u8 = 0;
+const FREE: u8 = 1;
+const BLOCKED: u8 = 2;
+
 /// What a node of the graph is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Role {
@@ -124,6 +129,9 @@ pub struct TangentGraph {
     start_direction: DVec2,
     /// The blockers binned for line checks.
     grid: CircleGrid,
+    /// `[from * nodes + to]`: whether the tangent between the two nodes is free, shared
+    /// with its reverse.
+    line_free: Vec<u8>,
     /// How many states the last search closed (for benchmarks and tests).
     expanded: usize,
 }
@@ -215,6 +223,8 @@ impl TangentGraph {
         }
         self.built.clear();
         self.built.resize(n, false);
+        self.line_free.clear();
+        self.line_free.resize(n * n, UNKNOWN);
         self.state_offset.clear();
         self.state_offset.resize(n, 0);
     }
@@ -322,10 +332,23 @@ impl TangentGraph {
                 continue;
             }
             // Eager: a tangent is checked once, when its circle is first expanded, so
-            // only free tangents enter the queue (most far ones are blocked).
-            if let Some(t) = from.circle.tangent_to(&to.circle)
-                && self.line_clear(t.start, t.direction, t.length)
-            {
+            // only free tangents enter the queue (most far ones are blocked). The
+            // tangent from Y to Z is, travelled backwards, the tangent from Z to Y with
+            // both turns flipped (nodes come in pairs, so the flip is `^ 1`): one check
+            // answers both.
+            let Some(t) = from.circle.tangent_to(&to.circle) else { continue };
+            let n = self.nodes.len();
+            let known = self.line_free[node as usize * n + j];
+            let free = if known != UNKNOWN {
+                known == FREE
+            } else {
+                let free = self.line_clear(t.start, t.direction, t.length);
+                let verdict = if free { FREE } else { BLOCKED };
+                self.line_free[node as usize * n + j] = verdict;
+                self.line_free[(j ^ 1) * n + (node as usize ^ 1)] = verdict;
+                free
+            };
+            if free {
                 let angle = angle_of(t.direction);
                 edges.push(Edge { to: j as u32, start: t.start, direction: t.direction, angle, length: t.length });
             }
