@@ -273,27 +273,16 @@ impl Default for ShapesFile {
     }
 }
 
-/// The vehicle.
+/// The vehicle. A missing key takes its value from [`VehicleFile::default`].
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct VehicleFile {
     /// `v`, m/s.
-    #[serde(default = "default_speed")]
     pub speed: f64,
     /// `r`, metres.
-    #[serde(default = "default_turn_radius")]
     pub turn_radius: f64,
     /// Metres.
-    #[serde(default)]
     pub body_radius: f64,
-}
-
-fn default_speed() -> f64 {
-    2.0
-}
-
-fn default_turn_radius() -> f64 {
-    5.0
 }
 
 impl Default for VehicleFile {
@@ -302,40 +291,22 @@ impl Default for VehicleFile {
     }
 }
 
-/// The sensor.
+/// The sensor. A missing key takes its value from [`SensorFile::default`].
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorFile {
     /// `D_sens`, metres (`sensor_range` in sweeps and the CSV).
-    #[serde(default = "default_range")]
     pub range: f64,
     /// Ticks per second (`sensor_rate`).
-    #[serde(default = "default_rate")]
     pub rate: f64,
     /// Rays of the fan.
-    #[serde(default = "one")]
     pub rays: u32,
     /// Fan width, radians.
-    #[serde(default)]
     pub field_of_view: f64,
     /// Range noise standard deviation, metres.
-    #[serde(default)]
     pub noise: f64,
     /// Dropout probability.
-    #[serde(default)]
     pub dropout: f64,
-}
-
-fn default_range() -> f64 {
-    30.0
-}
-
-fn default_rate() -> f64 {
-    20.0
-}
-
-fn one() -> u32 {
-    1
 }
 
 impl Default for SensorFile {
@@ -356,85 +327,52 @@ pub enum PlannerKind {
     Known,
 }
 
-/// One planner.
+/// One planner. A missing key takes its value from [`PlannerFile::default`] (SPEC
+/// §3.3's defaults).
 #[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct PlannerFile {
     /// Label in the CSV and legends (default: the kind).
     pub name: Option<String>,
     /// Which planner.
-    #[serde(default = "online")]
     pub kind: PlannerKind,
     /// `D_safe`, metres.
-    #[serde(default = "default_safe")]
     pub safe_distance: f64,
     /// `R1`, metres.
-    #[serde(default = "default_r1")]
     pub r1: f64,
     /// `R2 / R1`.
-    #[serde(default = "default_growth")]
     pub growth: f64,
     /// `R_max`, metres.
-    #[serde(default = "default_r_max")]
     pub r_max: f64,
     /// `none`, `circumcircle` or `least_squares`.
-    #[serde(default = "default_fit")]
     pub fit: String,
     /// `current` or `all`.
-    #[serde(default = "default_memory")]
     pub memory: String,
     /// `T`, seconds.
-    #[serde(default = "default_timeout")]
     pub track_timeout: f64,
     /// Inflation, metres.
-    #[serde(default = "default_clearance")]
     pub clearance: f64,
     /// Track gate, metres (off when absent).
     pub track_gate: Option<f64>,
 }
 
-fn online() -> PlannerKind {
-    PlannerKind::Online
-}
-fn default_safe() -> f64 {
-    15.0
-}
-fn default_r1() -> f64 {
-    4.0
-}
-fn default_growth() -> f64 {
-    1.5
-}
-fn default_r_max() -> f64 {
-    50.0
-}
-fn default_fit() -> String {
-    "none".into()
-}
-fn default_memory() -> String {
-    "current".into()
-}
-fn default_timeout() -> f64 {
-    2.0
-}
-fn default_clearance() -> f64 {
-    2.0
-}
-
 impl Default for PlannerFile {
+    /// The planner crate's defaults (SPEC §3.3), so they are written down once.
     fn default() -> Self {
+        let online = OnlineConfig::default();
+        let estimator = online.estimator;
         PlannerFile {
             name: None,
             kind: PlannerKind::Online,
-            safe_distance: 15.0,
-            r1: 4.0,
-            growth: 1.5,
-            r_max: 50.0,
-            fit: "none".into(),
-            memory: "current".into(),
-            track_timeout: 2.0,
-            clearance: 2.0,
-            track_gate: None,
+            safe_distance: online.safe_distance,
+            r1: estimator.r1,
+            growth: estimator.growth,
+            r_max: estimator.r_max,
+            fit: estimator.fit.name().into(),
+            memory: online.memory.name().into(),
+            track_timeout: online.track_timeout,
+            clearance: online.clearance,
+            track_gate: online.track_gate,
         }
     }
 }
