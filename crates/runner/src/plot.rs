@@ -6,7 +6,7 @@ use std::path::Path as FsPath;
 use std::sync::Once;
 
 use geometry::{Circle, DVec2, Path, Pose};
-use plotters::coord::{CoordTranslate, Shift};
+use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use sensor::{Footprint, World};
@@ -119,14 +119,8 @@ pub fn paths(
         lo = lo.min(a);
         hi = hi.max(b);
     }
-    for f in flights {
-        for (x, y) in path_points(&f.path) {
-            lo = lo.min(DVec2::new(x, y));
-            hi = hi.max(DVec2::new(x, y));
-        }
-    }
-    if let Some(k) = known {
-        for (x, y) in path_points(k) {
+    for path in flights.iter().map(|f| &f.path).chain(known) {
+        for (x, y) in path_points(path) {
             lo = lo.min(DVec2::new(x, y));
             hi = hi.max(DVec2::new(x, y));
         }
@@ -147,115 +141,101 @@ pub fn paths(
     {
         let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        draw_paths(&root, title, world, start, goal, flights, known, (lo, hi), (margin, x_area, y_area))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 30))
+            .margin(margin)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 18))
+            .axis_desc_style(("sans-serif", 22))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        // True obstacles, filled.
+        let fill = RGBColor(150, 150, 150);
+        let mut first = true;
+        for o in world.obstacles() {
+            let pts: Vec<(f64, f64)> = match o.footprint() {
+                Footprint::Circle(c) => circle_points(c, 96),
+                Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
+            };
+            let series = chart.draw_series(std::iter::once(Polygon::new(pts, fill.mix(0.7).filled()))).map_err(err)?;
+            if first {
+                series
+                    .label("obstacle (true)")
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.filled()));
+                first = false;
+            }
+        }
+        // Estimates, dashed, in their flight's colour.
+        let mut estimates_labelled = false;
+        for f in flights {
+            let colour = PALETTE[f.colour % PALETTE.len()];
+            for c in &f.estimates {
+                let style = ShapeStyle { color: colour.mix(0.55), filled: false, stroke_width: 1 };
+                let series =
+                    chart.draw_series(DashedLineSeries::new(circle_points(c, 96), 6, 5, style)).map_err(err)?;
+                if !estimates_labelled {
+                    series.label("estimated circles (dashed)").legend(move |(x, y)| {
+                        let grey = ShapeStyle { color: RGBColor(90, 90, 90).to_rgba(), filled: false, stroke_width: 2 };
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (6, 0)], grey)
+                            + PathElement::new(vec![(10, 0), (16, 0)], grey)
+                    });
+                    estimates_labelled = true;
+                }
+            }
+        }
+        if let Some(k) = known {
+            let style = ShapeStyle { color: KNOWN.to_rgba(), filled: false, stroke_width: 3 };
+            chart
+                .draw_series(LineSeries::new(path_points(k), style))
+                .map_err(err)?
+                .label(format!("known-map optimum ({:.1} m)", k.length()))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        for f in flights {
+            let colour = PALETTE[f.colour % PALETTE.len()];
+            let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 3 };
+            let label = format!("{} ({:.1} m{})", f.label, f.path.length(), f.note);
+            chart
+                .draw_series(LineSeries::new(path_points(&f.path), style))
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        // Start and goal as arrows.
+        let span = (hi - lo).max_element();
+        for (pose, name) in [(start, "start"), (goal, "goal")] {
+            let len = span * 0.04;
+            let d = pose.direction();
+            let tip = pose.position + len * d;
+            let left = tip - 0.35 * len * d + 0.2 * len * d.perp();
+            let right = tip - 0.35 * len * d - 0.2 * len * d.perp();
+            let style = ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 3 };
+            let shaft = [(pose.position.x, pose.position.y), (tip.x, tip.y)];
+            let head = [(left.x, left.y), (tip.x, tip.y), (right.x, right.y)];
+            chart
+                .draw_series([PathElement::new(shaft.to_vec(), style), PathElement::new(head.to_vec(), style)])
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    name.to_string(),
+                    (pose.position.x, pose.position.y - span * 0.02),
+                    ("sans-serif", 20).into_font().color(&BLACK),
+                )))
+                .map_err(err)?;
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn draw_paths(
-    root: &DrawingArea<BitMapBackend<'_>, Shift>,
-    title: &str,
-    world: &World,
-    start: Pose,
-    goal: Pose,
-    flights: &[Flight<'_>],
-    known: Option<&Path>,
-    (lo, hi): (DVec2, DVec2),
-    (margin, x_area, y_area): (u32, u32, u32),
-) -> anyhow::Result<()> {
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 30))
-        .margin(margin)
-        .x_label_area_size(x_area)
-        .y_label_area_size(y_area)
-        .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(("sans-serif", 18))
-        .axis_desc_style(("sans-serif", 22))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
-    // True obstacles, filled.
-    let fill = RGBColor(150, 150, 150);
-    let mut first = true;
-    for o in world.obstacles() {
-        let pts: Vec<(f64, f64)> = match o.footprint() {
-            Footprint::Circle(c) => circle_points(c, 96),
-            Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
-        };
-        let series = chart.draw_series(std::iter::once(Polygon::new(pts, fill.mix(0.7).filled()))).map_err(err)?;
-        if first {
-            series
-                .label("obstacle (true)")
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.filled()));
-            first = false;
-        }
-    }
-    // Estimates, dashed, in their flight's colour.
-    let mut estimates_labelled = false;
-    for f in flights {
-        let colour = PALETTE[f.colour % PALETTE.len()];
-        for c in &f.estimates {
-            let style = ShapeStyle { color: colour.mix(0.55), filled: false, stroke_width: 1 };
-            let series = chart.draw_series(DashedLineSeries::new(circle_points(c, 96), 6, 5, style)).map_err(err)?;
-            if !estimates_labelled {
-                series.label("estimated circles (dashed)").legend(move |(x, y)| {
-                    let grey = ShapeStyle { color: RGBColor(90, 90, 90).to_rgba(), filled: false, stroke_width: 2 };
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (6, 0)], grey)
-                        + PathElement::new(vec![(10, 0), (16, 0)], grey)
-                });
-                estimates_labelled = true;
-            }
-        }
-    }
-    if let Some(k) = known {
-        let style = ShapeStyle { color: KNOWN.to_rgba(), filled: false, stroke_width: 3 };
-        chart
-            .draw_series(LineSeries::new(path_points(k), style))
-            .map_err(err)?
-            .label(format!("known-map optimum ({:.1} m)", k.length()))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-    }
-    for f in flights {
-        let colour = PALETTE[f.colour % PALETTE.len()];
-        let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 3 };
-        let label = format!("{} ({:.1} m{})", f.label, f.path.length(), f.note);
-        chart
-            .draw_series(LineSeries::new(path_points(&f.path), style))
-            .map_err(err)?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-    }
-    // Start and goal as arrows.
-    let span = (hi - lo).max_element();
-    for (pose, name) in [(start, "start"), (goal, "goal")] {
-        let len = span * 0.04;
-        let d = pose.direction();
-        let tip = pose.position + len * d;
-        let left = tip - 0.35 * len * d + 0.2 * len * d.perp();
-        let right = tip - 0.35 * len * d - 0.2 * len * d.perp();
-        let style = ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 3 };
-        let shaft = [(pose.position.x, pose.position.y), (tip.x, tip.y)];
-        let head = [(left.x, left.y), (tip.x, tip.y), (right.x, right.y)];
-        chart
-            .draw_series([PathElement::new(shaft.to_vec(), style), PathElement::new(head.to_vec(), style)])
-            .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                name.to_string(),
-                (pose.position.x, pose.position.y - span * 0.02),
-                ("sans-serif", 20).into_font().color(&BLACK),
-            )))
-            .map_err(err)?;
-    }
-    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// One series of a trend plot: `(x, value, low, high)` points, the interval drawn as a

@@ -17,37 +17,33 @@ use crate::sweep::{Totals, known_path, num};
 pub const SUMMARY_METRICS: [&str; 6] =
     ["flown_length", "length_ratio", "path_deviation", "replans", "min_clearance", "fitted_estimates"];
 
+/// The swept keys' names: (key, legend name, axis title, unit).
+const KEYS: [(&str, &str, &str, &str); 9] = [
+    ("turn_radius", "r", "turning radius r", "m"),
+    ("safe_distance", "D_safe", "safe distance D_safe", "m"),
+    ("sensor_range", "D_sens", "sensor range D_sens", "m"),
+    ("r1", "R1", "first estimate radius R1", "m"),
+    ("growth", "growth", "growth R2/R1", ""),
+    ("r_max", "R_max", "R_max", "m"),
+    ("clearance", "clearance", "clearance", "m"),
+    ("speed", "v", "speed v", "m/s"),
+    ("track_timeout", "T", "association window T", "s"),
+];
+
+fn names(key: &str) -> (&str, &str, &str) {
+    KEYS.iter().find(|k| k.0 == key).map_or((key, key, ""), |k| (k.1, k.2, k.3))
+}
+
 /// A short legend name for a key and its value with units.
 pub fn label(key: &str, value: &str) -> String {
-    let (name, unit) = match key {
-        "turn_radius" => ("r", " m"),
-        "safe_distance" => ("D_safe", " m"),
-        "sensor_range" => ("D_sens", " m"),
-        "r1" => ("R1", " m"),
-        "growth" => ("growth", ""),
-        "r_max" => ("R_max", " m"),
-        "clearance" => ("clearance", " m"),
-        "speed" => ("v", " m/s"),
-        "track_timeout" => ("T", " s"),
-        other => (other, ""),
-    };
-    format!("{name} = {value}{unit}")
+    let (name, _, unit) = names(key);
+    if unit.is_empty() { format!("{name} = {value}") } else { format!("{name} = {value} {unit}") }
 }
 
 /// The axis title of a key: its name in the paper's notation and its unit.
 pub fn axis_label(key: &str) -> String {
-    match key {
-        "turn_radius" => "turning radius r (m)".into(),
-        "safe_distance" => "safe distance D_safe (m)".into(),
-        "sensor_range" => "sensor range D_sens (m)".into(),
-        "r1" => "first estimate radius R1 (m)".into(),
-        "growth" => "growth R2/R1".into(),
-        "r_max" => "R_max (m)".into(),
-        "clearance" => "clearance (m)".into(),
-        "speed" => "speed v (m/s)".into(),
-        "track_timeout" => "association window T (s)".into(),
-        other => other.into(),
-    }
+    let (_, title, unit) = names(key);
+    if unit.is_empty() { title.to_string() } else { format!("{title} ({unit})") }
 }
 
 /// The legend of a cell among `cells`: the keys whose values differ between them.
