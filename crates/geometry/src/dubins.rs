@@ -364,9 +364,9 @@ impl DubinsPath {
             candidates.add_ccc(&ends, DubinsWord::LRL, true);
             candidates.improve(&ends, &mut best);
         }
-        // LSL always has a candidate (the outer tangent of two equal circles exists
-        // unless they coincide, which is `SameCircle`); none comes out only when the
-        // arithmetic overflowed.
+        // LSL always has a candidate (the outer tangent of two circles of one radius
+        // turning the same way always exists, of zero length when they coincide); none
+        // comes out only when the arithmetic overflowed.
         let (_, sweeps, candidate) = best.ok_or(GeometryError::NotRepresentable)?;
         finish(candidate.into_path(&ends, sweeps), goal)
     }
@@ -526,9 +526,8 @@ mod tests {
     }
 
     #[test]
-    fn lsr_hand_computed() {
-        // Start (0,0) heading +y, goal (4,8) heading +y, r = 2: circles L centre (-2,0),
-        // R centre (6,8); inner tangent length sqrt(|D|^2 - 16) with |D|^2 = 64+64.
+    fn rsl_hand_computed() {
+        // Start (0,0) heading +y, goal (4,8) heading +y, r = 2, the word RSL.
         let r = 2.0;
         let p =
             DubinsPath::with_word(Pose::new(0.0, 0.0, FRAC_PI_2), Pose::new(4.0, 8.0, FRAC_PI_2), r, DubinsWord::RSL)

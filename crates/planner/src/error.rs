@@ -1,6 +1,7 @@
 //! Errors of the planner crate.
 
 use geometry::GeometryError;
+use sensor::{SensorConfigError, SensorField};
 
 /// Why no path was planned.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -14,32 +15,127 @@ pub enum PlanError {
     Invalid(#[from] GeometryError),
 }
 
-/// Why a planner or flight configuration is invalid.
+/// A field of a flight's configuration ([`crate::FlightConfig`] and what it holds),
+/// so that an error can say which value is wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ConfigField {
+    /// [`crate::Vehicle::speed`].
+    Speed,
+    /// [`crate::Vehicle::turn_radius`].
+    TurnRadius,
+    /// [`crate::Vehicle::body_radius`].
+    BodyRadius,
+    /// [`crate::FlightConfig::sensor_rate`].
+    SensorRate,
+    /// [`crate::FlightConfig::max_time`].
+    MaxTime,
+    /// [`crate::OnlineConfig::safe_distance`].
+    SafeDistance,
+    /// [`crate::EstimatorConfig::r1`].
+    R1,
+    /// [`crate::EstimatorConfig::growth`].
+    Growth,
+    /// [`crate::EstimatorConfig::r_max`].
+    RMax,
+    /// [`crate::OnlineConfig::track_timeout`].
+    TrackTimeout,
+    /// The clearance of the online or the known-map planner.
+    Clearance,
+    /// [`crate::OnlineConfig::track_gate`].
+    TrackGate,
+    /// A field of the sensor.
+    Sensor(SensorField),
+    /// The start or goal pose.
+    Pose,
+}
+
+impl ConfigField {
+    /// The field's name in the configuration (`turn_radius`, `safe_distance`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ConfigField::Speed => "speed",
+            ConfigField::TurnRadius => "turn_radius",
+            ConfigField::BodyRadius => "body_radius",
+            ConfigField::SensorRate => "sensor_rate",
+            ConfigField::MaxTime => "max_time",
+            ConfigField::SafeDistance => "safe_distance",
+            ConfigField::R1 => "r1",
+            ConfigField::Growth => "growth",
+            ConfigField::RMax => "r_max",
+            ConfigField::TrackTimeout => "track_timeout",
+            ConfigField::Clearance => "clearance",
+            ConfigField::TrackGate => "track_gate",
+            ConfigField::Sensor(SensorField::Range) => "sensor_range",
+            ConfigField::Sensor(SensorField::Rays) => "rays",
+            ConfigField::Sensor(SensorField::FieldOfView) => "field_of_view",
+            ConfigField::Sensor(SensorField::Noise) => "noise",
+            ConfigField::Sensor(SensorField::Dropout) => "dropout",
+            ConfigField::Sensor(_) => "sensor",
+            ConfigField::Pose => "pose",
+        }
+    }
+}
+
+impl std::fmt::Display for ConfigField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a planner or flight configuration is invalid. [`ConfigError::field`] says
+/// which value to fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ConfigError {
     /// A value outside its allowed range.
     #[error("{field} must be {expected}, got {value}")]
     OutOfRange {
-        /// The configuration key.
-        field: &'static str,
+        /// The field.
+        field: ConfigField,
         /// What it must be, in words.
         expected: &'static str,
         /// The rejected value.
         value: f64,
     },
-    /// Two values that break a rule between them.
-    #[error("{rule}")]
-    Inconsistent {
-        /// The rule, in words, with the values.
-        rule: String,
+    /// `safe_distance > sensor_range` (SPEC §2: an error, not a clamp).
+    #[error("safe_distance ({safe_distance}) must not exceed sensor_range ({sensor_range})")]
+    SafeDistanceAboveRange {
+        /// `D_safe`, metres.
+        safe_distance: f64,
+        /// `D_sens`, metres.
+        sensor_range: f64,
+    },
+    /// `r_max < r1`.
+    #[error("r_max ({r_max}) must be at least r1 ({r1})")]
+    RMaxBelowR1 {
+        /// `R_max`, metres.
+        r_max: f64,
+        /// `R1`, metres.
+        r1: f64,
     },
     /// The sensor configuration is invalid.
     #[error("sensor: {0}")]
-    Sensor(#[from] sensor::SensorError),
+    Sensor(#[from] SensorConfigError),
+    /// The start or goal pose is invalid.
+    #[error("start or goal pose: {0}")]
+    Pose(PlanError),
 }
 
-pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
+impl ConfigError {
+    /// The field to fix (for a rule between two fields, the one the rule constrains).
+    pub fn field(&self) -> ConfigField {
+        match self {
+            ConfigError::OutOfRange { field, .. } => *field,
+            ConfigError::SafeDistanceAboveRange { .. } => ConfigField::SafeDistance,
+            ConfigError::RMaxBelowR1 { .. } => ConfigField::RMax,
+            ConfigError::Sensor(e) => ConfigField::Sensor(e.field),
+            ConfigError::Pose(_) => ConfigField::Pose,
+        }
+    }
+}
+
+pub(crate) fn check_positive(field: ConfigField, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
@@ -47,7 +143,7 @@ pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), Conf
     }
 }
 
-pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_non_negative(field: ConfigField, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

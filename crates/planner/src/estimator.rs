@@ -8,15 +8,20 @@
 
 use geometry::{Circle, DVec2, circumcircle, convex_hull, fit_circle, min_enclosing_circle};
 
-use crate::error::{ConfigError, check_positive};
+use crate::error::{ConfigError, ConfigField, check_positive};
+use crate::names::Named;
 
 /// Points of a circumcircle fit must be pairwise at least this far apart, metres.
 pub const FIT_MIN_SPACING: f64 = 0.5;
 /// The third point of a circumcircle fit must be at least this far off the line
 /// through the other two, metres; also the smallest chord that defines a slide axis.
 pub const FIT_MIN_OFFSET: f64 = 0.1;
-/// Tolerance of "a track point lies outside the fitted circle", metres.
+/// Tolerance of "a track point lies outside the fitted circle", metres: the
+/// circumcircle of three of the points passes through them only up to round-off.
 const FIT_CONTAIN_EPS: f64 = 1e-6;
+/// Relative tolerance of [`Estimate::contains_all`]: the slide puts the limiting point
+/// on the circle, up to round-off.
+const CONTAIN_REL_EPS: f64 = 1e-9;
 
 /// How the core circle of an estimate is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -30,9 +35,12 @@ pub enum Fit {
     LeastSquares,
 }
 
-impl Fit {
+impl Named for Fit {
+    const WHAT: &'static str = "fit";
+    const ALL: &'static [Fit] = &[Fit::None, Fit::Circumcircle, Fit::LeastSquares];
+
     /// The TOML / CSV name: `none`, `circumcircle`, `least_squares`.
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Fit::None => "none",
             Fit::Circumcircle => "circumcircle",
@@ -40,6 +48,8 @@ impl Fit {
         }
     }
 }
+
+crate::impl_named!(Fit);
 
 /// The estimator's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,19 +83,17 @@ impl EstimatorConfig {
     /// # Errors
     /// [`ConfigError`] naming the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_positive("r1", self.r1)?;
+        check_positive(ConfigField::R1, self.r1)?;
         if !(self.growth.is_finite() && self.growth >= 1.0) {
             return Err(ConfigError::OutOfRange {
-                field: "growth",
+                field: ConfigField::Growth,
                 expected: "finite and at least 1",
                 value: self.growth,
             });
         }
-        check_positive("r_max", self.r_max)?;
+        check_positive(ConfigField::RMax, self.r_max)?;
         if self.r_max < self.r1 {
-            return Err(ConfigError::Inconsistent {
-                rule: format!("r_max ({}) must be at least r1 ({})", self.r_max, self.r1),
-            });
+            return Err(ConfigError::RMaxBelowR1 { r_max: self.r_max, r1: self.r1 });
         }
         Ok(())
     }
@@ -122,10 +130,24 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// Whether every one of `points` is inside (within 1e-9 m).
+    /// Whether every one of `points` is inside (within 1e-9 (1 + R) m).
     pub fn contains_all(&self, points: &[DVec2]) -> bool {
-        points.iter().all(|p| self.circle.contains(*p, 1e-9 * (1.0 + self.circle.radius)))
+        points.iter().all(|p| self.circle.contains(*p, CONTAIN_REL_EPS * (1.0 + self.circle.radius)))
     }
+}
+
+/// What an estimate is made from: a track's points, the estimate's index in the track
+/// and where the vehicle is.
+#[derive(Debug, Clone, Copy)]
+pub struct Sighting<'a> {
+    /// The track's detected points (at least one).
+    pub points: &'a [DVec2],
+    /// The estimate's index within its track, from 1 (`k`).
+    pub k: u32,
+    /// The vehicle's position, metres.
+    pub position: DVec2,
+    /// The vehicle's unit heading.
+    pub heading: DVec2,
 }
 
 /// The core circle of `points` under `fit`.
@@ -214,42 +236,26 @@ fn slide(core: &Circle, radius: f64, points: &[DVec2], axis: DVec2) -> DVec2 {
     core.center + t.max(0.0) * axis
 }
 
-/// The `k`-th estimate (1-based) from a track's `points`, seen by a vehicle at `x`
-/// flying along unit `heading`, with turning radius `turn_radius` and `clearance`
-/// metres of inflation to come.
-pub fn estimate(
-    config: &EstimatorConfig,
-    points: &[DVec2],
-    k: u32,
-    x: DVec2,
-    heading: DVec2,
-    turn_radius: f64,
-    clearance: f64,
-) -> Estimate {
-    let (core, core_kind) = core(config.fit, points);
+/// The `k`-th estimate of a sighting, for a vehicle with turning radius
+/// `turn_radius` and `clearance` metres of inflation to come.
+pub fn estimate(config: &EstimatorConfig, sighting: &Sighting<'_>, turn_radius: f64, clearance: f64) -> Estimate {
+    let (core, core_kind) = core(config.fit, sighting.points);
     let floor = turn_radius - clearance;
     let radius = match core_kind {
         // A round obstacle whose shape is known is not inflated to the schedule.
         CoreKind::Circumcircle => core.radius.max(floor),
-        _ => config.scheduled_radius(k).max(floor).max(core.radius),
+        _ => config.scheduled_radius(sighting.k).max(floor).max(core.radius),
     };
-    with_radius(core, core_kind, k, radius, points, x, heading)
+    with_radius(core, core_kind, radius, sighting)
 }
 
-/// The estimate of `core` at `radius`, slid away from `x`.
-pub fn with_radius(
-    core: Circle,
-    core_kind: CoreKind,
-    k: u32,
-    radius: f64,
-    points: &[DVec2],
-    x: DVec2,
-    heading: DVec2,
-) -> Estimate {
+/// The estimate of `core` (made by `core_kind` from the sighting's points) at
+/// `radius`, slid away from the vehicle.
+pub fn with_radius(core: Circle, core_kind: CoreKind, radius: f64, sighting: &Sighting<'_>) -> Estimate {
     let radius = radius.max(core.radius);
-    let axis = slide_axis(points, &core, core_kind, x, heading);
-    let center = slide(&core, radius, points, axis);
-    Estimate { circle: Circle::new(center, radius), core, core_kind, k }
+    let axis = slide_axis(sighting.points, &core, core_kind, sighting.position, sighting.heading);
+    let center = slide(&core, radius, sighting.points, axis);
+    Estimate { circle: Circle::new(center, radius), core, core_kind, k: sighting.k }
 }
 
 #[cfg(test)]
@@ -259,7 +265,8 @@ mod tests {
 
     #[test]
     fn one_point_puts_the_point_on_the_near_side() {
-        let e = estimate(&EstimatorConfig::default(), &[DVec2::new(10.0, 0.0)], 1, DVec2::ZERO, DVec2::X, 1.0, 2.0);
+        let seen = Sighting { points: &[DVec2::new(10.0, 0.0)], k: 1, position: DVec2::ZERO, heading: DVec2::X };
+        let e = estimate(&EstimatorConfig::default(), &seen, 1.0, 2.0);
         assert!(e.circle.center.distance(DVec2::new(14.0, 0.0)) < 1e-12);
         assert_eq!(e.circle.radius, 4.0);
     }
@@ -277,7 +284,8 @@ mod tests {
     fn two_points_slide_across_their_chord() {
         // A wall seen at two points across the heading: the centre goes behind it.
         let pts = [DVec2::new(10.0, -1.0), DVec2::new(10.0, 1.0)];
-        let e = estimate(&EstimatorConfig::default(), &pts, 2, DVec2::ZERO, DVec2::X, 1.0, 2.0);
+        let seen = Sighting { points: &pts, k: 2, position: DVec2::ZERO, heading: DVec2::X };
+        let e = estimate(&EstimatorConfig::default(), &seen, 1.0, 2.0);
         assert!(e.contains_all(&pts));
         assert!(e.circle.center.x > 10.0 && e.circle.center.y.abs() < 1e-12);
         assert_eq!(e.circle.radius, 6.0);

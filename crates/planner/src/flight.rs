@@ -12,7 +12,8 @@ use geometry::{Arc, Circle, DirectedCircle, Path, Pose, Segment, Turn};
 use rand::Rng;
 use sensor::{RangeSensor, SensorConfig, World};
 
-use crate::error::{ConfigError, PlanError, check_non_negative, check_positive};
+use crate::error::{ConfigError, ConfigField, PlanError, check_non_negative, check_positive};
+use crate::names::Named;
 use crate::online::{Decision, OnlineConfig, OnlinePlanner, ReplanEvent};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
 
@@ -61,17 +62,17 @@ impl FlightConfig {
     /// # Errors
     /// [`ConfigError`] naming the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_positive("speed", self.vehicle.speed)?;
-        check_positive("turn_radius", self.vehicle.turn_radius)?;
-        check_non_negative("body_radius", self.vehicle.body_radius)?;
-        check_positive("sensor_rate", self.sensor_rate)?;
+        check_positive(ConfigField::Speed, self.vehicle.speed)?;
+        check_positive(ConfigField::TurnRadius, self.vehicle.turn_radius)?;
+        check_non_negative(ConfigField::BodyRadius, self.vehicle.body_radius)?;
+        check_positive(ConfigField::SensorRate, self.sensor_rate)?;
         self.sensor.validate()?;
         if let Some(t) = self.max_time {
-            check_positive("max_time", t)?;
+            check_positive(ConfigField::MaxTime, t)?;
         }
         match &self.planner {
             PlannerChoice::Online(c) => c.validate(self.sensor.range)?,
-            PlannerChoice::Known { clearance } => check_non_negative("clearance", *clearance)?,
+            PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance)?,
         }
         Ok(())
     }
@@ -88,9 +89,12 @@ pub enum Outcome {
     Timeout,
 }
 
-impl Outcome {
+impl Named for Outcome {
+    const WHAT: &'static str = "outcome";
+    const ALL: &'static [Outcome] = &[Outcome::Success, Outcome::Collision, Outcome::Timeout];
+
     /// The CSV name: `success`, `collision`, `timeout`.
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Outcome::Success => "success",
             Outcome::Collision => "collision",
@@ -99,7 +103,10 @@ impl Outcome {
     }
 }
 
-/// The numbers of SPEC §5 for one episode.
+crate::impl_named!(Outcome);
+
+/// The numbers of SPEC §5 for one episode: all deterministic (compute time is in
+/// [`Timing`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
     /// Distance flown, metres.
@@ -115,8 +122,90 @@ pub struct Metrics {
     pub min_clearance: f64,
     /// Time flown, seconds.
     pub flight_time: f64,
-    /// Planner compute time, microseconds (the one non-deterministic number).
+}
+
+/// The planner's compute time in one episode: the one thing that differs from run to
+/// run, so it is kept apart from [`Metrics`] and [`FlightLog`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timing {
+    /// Total planner time, microseconds.
     pub compute_us: f64,
+    /// The slowest single planner call that planned (a replan, a retry, or the initial
+    /// plan), microseconds.
+    pub max_replan_us: f64,
+}
+
+impl Timing {
+    fn add(&mut self, micros: f64, planned: bool) {
+        self.compute_us += micros;
+        if planned {
+            self.max_replan_us = self.max_replan_us.max(micros);
+        }
+    }
+}
+
+/// What the planner told the flight loop at one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TickDecision {
+    /// Keep flying the current path or turn.
+    Keep,
+    /// Follow a new path.
+    Follow,
+    /// Turn left at the full rate (no plan).
+    TurnLeft,
+    /// Turn right at the full rate (no plan).
+    TurnRight,
+}
+
+impl Named for TickDecision {
+    const WHAT: &'static str = "decision";
+    const ALL: &'static [TickDecision] =
+        &[TickDecision::Keep, TickDecision::Follow, TickDecision::TurnLeft, TickDecision::TurnRight];
+
+    /// The trace name: `keep`, `follow`, `turn_left`, `turn_right`.
+    fn name(self) -> &'static str {
+        match self {
+            TickDecision::Keep => "keep",
+            TickDecision::Follow => "follow",
+            TickDecision::TurnLeft => "turn_left",
+            TickDecision::TurnRight => "turn_right",
+        }
+    }
+}
+
+crate::impl_named!(TickDecision);
+
+/// What one tick did, for traces: a plain value the flight overwrites every tick
+/// (nothing is allocated for it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// When the sensor was read, seconds.
+    pub time: f64,
+    /// Where, before the tick's motion.
+    pub pose: Pose,
+    /// The nearest reported hit, metres.
+    pub hit_distance: Option<f64>,
+    /// Hits within the safe distance this tick.
+    pub detections: u32,
+    /// The most recent obstacle track, once there is one.
+    pub track: Option<u32>,
+    /// Whether this tick made a new estimate and replanned (counted).
+    pub replan: bool,
+    /// The estimate the planner planned around this tick (a replan or a retry).
+    pub estimate: Option<Circle>,
+    /// Its avoidance circle's radius, as used, metres.
+    pub avoidance_radius: Option<f64>,
+    /// What the planner decided (`None`: a planner that does not sense).
+    pub decision: Option<TickDecision>,
+}
+
+/// A path the planner handed the flight loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedPath {
+    /// When, seconds.
+    pub time: f64,
+    /// The path, from the pose at that time to the goal.
+    pub path: Path,
 }
 
 /// A piece of the flown path: a prefix of a planned path, or a turn in place of one.
@@ -151,6 +240,8 @@ pub struct FlightLog {
     pub replans: Vec<ReplanEvent>,
     /// The known-map path the known planner flew (the known baseline only).
     pub known_path: Option<Path>,
+    /// Every path the planner handed the flight loop, the first one at time 0.
+    pub plans: Vec<PlannedPath>,
     /// The final pose.
     pub end: Pose,
 }
@@ -196,6 +287,9 @@ pub struct Flight<'w> {
     metrics: Metrics,
     last_turn: Option<Turn>,
     known_path: Option<Path>,
+    plans: Vec<PlannedPath>,
+    timing: Timing,
+    tick: Tick,
     done: Option<Outcome>,
     /// Per-tick buffers, allocated once.
     readings: Vec<sensor::Reading>,
@@ -207,15 +301,15 @@ impl<'w> Flight<'w> {
     /// planner (it knows no obstacle yet) and the known-map path for the known one.
     ///
     /// # Errors
-    /// [`ConfigError`] for an invalid config; an invalid pose is reported as a
-    /// [`ConfigError::Inconsistent`].
+    /// [`ConfigError`] for an invalid config; an invalid pose is reported as
+    /// [`ConfigError::Pose`].
     pub fn new(world: &'w World, start: Pose, goal: Pose, config: FlightConfig) -> Result<Flight<'w>, ConfigError> {
         config.validate()?;
         let sensor = RangeSensor::new(config.sensor)?;
         let v = config.vehicle;
         let straight_time = start.position.distance(goal.position) / v.speed;
         let max_time = config.max_time.unwrap_or(10.0 * straight_time.max(1.0 / config.sensor_rate));
-        let bad_pose = |e: PlanError| ConfigError::Inconsistent { rule: format!("start or goal pose: {e}") };
+        let bad_pose = ConfigError::Pose;
         let clock = Instant::now();
         let (planner, path, known_path, done) = match config.planner {
             PlannerChoice::Online(c) => {
@@ -234,7 +328,8 @@ impl<'w> Flight<'w> {
                 }
             }
         };
-        let compute_us = clock.elapsed().as_secs_f64() * 1e6;
+        let mut timing = Timing::default();
+        timing.add(clock.elapsed().as_secs_f64() * 1e6, true);
         let metrics = Metrics {
             flown_length: 0.0,
             // A known-map planner with no path: one plan, infeasible.
@@ -243,9 +338,9 @@ impl<'w> Flight<'w> {
             detections: 0,
             min_clearance: world.clearance(start.position).map_or(f64::INFINITY, |(_, c)| c.max(0.0)),
             flight_time: 0.0,
-            compute_us,
         };
         let done = done.or_else(|| (path.is_empty()).then_some(Outcome::Success));
+        let plans = vec![PlannedPath { time: 0.0, path: path.clone() }];
         Ok(Flight {
             world,
             config,
@@ -261,6 +356,19 @@ impl<'w> Flight<'w> {
             metrics,
             last_turn: None,
             known_path,
+            plans,
+            timing,
+            tick: Tick {
+                time: 0.0,
+                pose: start,
+                hit_distance: None,
+                detections: 0,
+                track: None,
+                replan: false,
+                estimate: None,
+                avoidance_radius: None,
+                decision: None,
+            },
             done,
             readings: Vec::with_capacity(config.sensor.rays as usize),
             hits: Vec::with_capacity(config.sensor.rays as usize),
@@ -282,6 +390,21 @@ impl<'w> Flight<'w> {
         self.planner.as_ref()
     }
 
+    /// What the last tick did.
+    pub fn last_tick(&self) -> &Tick {
+        &self.tick
+    }
+
+    /// The sensor readings of the last tick.
+    pub fn readings(&self) -> &[sensor::Reading] {
+        &self.readings
+    }
+
+    /// The planner's compute time so far.
+    pub fn timing(&self) -> Timing {
+        self.timing
+    }
+
     /// One sensor tick: sense, let the planner decide, fly `dt` seconds. Returns the
     /// outcome once the episode has ended.
     pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Option<Outcome> {
@@ -292,32 +415,59 @@ impl<'w> Flight<'w> {
             self.done = Some(Outcome::Timeout);
             return self.done;
         }
-        if let Some(planner) = &mut self.planner {
-            self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
-            self.hits.clear();
-            self.hits.extend(self.readings.iter().map(|r| (r.hit.point, r.hit.distance)));
-            let clock = Instant::now();
-            let decision = planner.tick(self.time, self.pose, &self.hits, self.last_turn);
-            self.metrics.compute_us += clock.elapsed().as_secs_f64() * 1e6;
-            match decision {
-                Decision::Keep => {}
-                Decision::Follow(path) => self.switch(Mode::Follow { path, s: 0.0 }),
-                Decision::Turn(turn) => {
-                    if !matches!(&self.mode, Mode::Turn { arc, .. } if arc.circle.turn == turn) {
-                        let circle = DirectedCircle::through(
-                            self.pose.position,
-                            self.pose.direction(),
-                            self.config.vehicle.turn_radius,
-                            turn,
-                        );
-                        let arc = Arc { circle, start_direction: self.pose.direction(), sweep: 0.0 };
-                        self.switch(Mode::Turn { arc, heading: self.pose.heading });
-                    }
-                }
-            }
+        self.tick.time = self.time;
+        self.tick.pose = self.pose;
+        if self.planner.is_some() {
+            self.sense_and_decide(rng);
         }
         self.fly();
         self.done
+    }
+
+    /// Senses, lets the online planner decide, and acts on the decision.
+    fn sense_and_decide<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let Some(planner) = &mut self.planner else { return };
+        self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+        self.hits.clear();
+        self.hits.extend(self.readings.iter().map(|r| (r.hit.point, r.hit.distance)));
+        let (replans, detections) = (planner.replans(), planner.detections());
+        let clock = Instant::now();
+        let decision = planner.tick(self.time, self.pose, &self.hits, self.last_turn);
+        let micros = clock.elapsed().as_secs_f64() * 1e6;
+        let planned = !matches!(decision, Decision::Keep);
+        self.timing.add(micros, planned);
+        let t = &mut self.tick;
+        t.hit_distance = self.hits.iter().map(|h| h.1).min_by(f64::total_cmp);
+        t.detections = planner.detections() - detections;
+        t.replan = planner.replans() > replans;
+        t.track = (!planner.track().points.is_empty()).then_some(planner.track().id);
+        t.estimate = planner.current_estimate().filter(|_| planned).map(|(e, _)| e.circle);
+        t.avoidance_radius = planner.avoided_circles().first().filter(|_| planned).map(|c| c.radius);
+        t.decision = Some(match &decision {
+            Decision::Keep => TickDecision::Keep,
+            Decision::Follow(_) => TickDecision::Follow,
+            Decision::Turn(Turn::Left) => TickDecision::TurnLeft,
+            Decision::Turn(Turn::Right) => TickDecision::TurnRight,
+        });
+        match decision {
+            Decision::Keep => {}
+            Decision::Follow(path) => {
+                self.plans.push(PlannedPath { time: self.time, path: path.clone() });
+                self.switch(Mode::Follow { path, s: 0.0 });
+            }
+            Decision::Turn(turn) => {
+                if !matches!(&self.mode, Mode::Turn { arc, .. } if arc.circle.turn == turn) {
+                    let circle = DirectedCircle::through(
+                        self.pose.position,
+                        self.pose.direction(),
+                        self.config.vehicle.turn_radius,
+                        turn,
+                    );
+                    let arc = Arc { circle, start_direction: self.pose.direction(), sweep: 0.0 };
+                    self.switch(Mode::Turn { arc, heading: self.pose.heading });
+                }
+            }
+        }
     }
 
     /// Replaces the mode, logging what was flown of the old one.
@@ -418,6 +568,7 @@ impl<'w> Flight<'w> {
             flown: self.flown,
             replans,
             known_path: self.known_path,
+            plans: self.plans,
             end: self.pose,
         }
     }
@@ -434,7 +585,30 @@ pub fn fly<R: Rng + ?Sized>(
     config: FlightConfig,
     rng: &mut R,
 ) -> Result<FlightLog, ConfigError> {
+    fly_observed(world, start, goal, config, rng, |_| {}).map(|(log, _)| log)
+}
+
+/// Flies one whole episode, calling `observe` after every tick, and returns its log
+/// and the planner's compute time.
+///
+/// # Errors
+/// As [`Flight::new`].
+pub fn fly_observed<R: Rng + ?Sized>(
+    world: &World,
+    start: Pose,
+    goal: Pose,
+    config: FlightConfig,
+    rng: &mut R,
+    mut observe: impl FnMut(&Flight<'_>),
+) -> Result<(FlightLog, Timing), ConfigError> {
     let mut flight = Flight::new(world, start, goal, config)?;
-    while flight.step(rng).is_none() {}
-    Ok(flight.into_log())
+    loop {
+        let done = flight.step(rng).is_some();
+        observe(&flight);
+        if done {
+            break;
+        }
+    }
+    let timing = flight.timing();
+    Ok((flight.into_log(), timing))
 }

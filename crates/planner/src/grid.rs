@@ -13,6 +13,8 @@ pub(crate) struct CircleGrid {
     /// CSR layout: the circles of cell `i` are `items[starts[i]..starts[i + 1]]`.
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// Scratch: the next free slot of each cell while filling `items`.
+    fill: Vec<u32>,
 }
 
 /// Keeps the grid's memory linear in the number of circles, however sparse they are.
@@ -39,7 +41,8 @@ impl CircleGrid {
         self.nx = ((size.x / cell).ceil() as usize).max(1);
         self.ny = ((size.y / cell).ceil() as usize).max(1);
         let cells = self.nx * self.ny;
-        let mut counts = vec![0u32; cells + 1];
+        let mut counts = std::mem::take(&mut self.starts);
+        counts.resize(cells + 1, 0);
         let frame = (self.origin, self.cell, self.nx, self.ny);
         let range = |c: &Circle| {
             let a = cell_of(frame, c.center - DVec2::splat(c.radius));
@@ -58,7 +61,9 @@ impl CircleGrid {
             counts[i] += counts[i - 1];
         }
         self.items.resize(counts[cells] as usize, 0);
-        let mut fill = counts.clone();
+        let mut fill = std::mem::take(&mut self.fill);
+        fill.clear();
+        fill.extend_from_slice(&counts);
         for (k, c) in circles.iter().enumerate() {
             let ((x0, y0), (x1, y1)) = range(c);
             for y in y0..=y1 {
@@ -70,6 +75,7 @@ impl CircleGrid {
             }
         }
         self.starts = counts;
+        self.fill = fill;
     }
 
     fn cell_of(&self, p: DVec2) -> (usize, usize) {

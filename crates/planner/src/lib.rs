@@ -14,11 +14,25 @@ mod error;
 mod estimator;
 mod flight;
 mod grid;
+mod names;
 mod online;
 mod tangent_graph;
 
-pub use error::{ConfigError, PlanError};
-pub use estimator::{CoreKind, Estimate, EstimatorConfig, FIT_MIN_OFFSET, FIT_MIN_SPACING, Fit, estimate, with_radius};
-pub use flight::{Flight, FlightConfig, FlightLog, Flown, Metrics, Outcome, PlannerChoice, Vehicle, fly};
-pub use online::{Decision, GUARD_MARGIN, Memory, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent};
+pub use error::{ConfigError, ConfigField, PlanError};
+pub use estimator::{
+    CoreKind, Estimate, EstimatorConfig, FIT_MIN_OFFSET, FIT_MIN_SPACING, Fit, Sighting, estimate, with_radius,
+};
+pub use flight::{
+    Flight, FlightConfig, FlightLog, Flown, Metrics, Outcome, PlannedPath, PlannerChoice, Tick, TickDecision, Timing,
+    Vehicle, fly, fly_observed,
+};
+pub use names::{Named, UnknownName};
+pub use online::{
+    Decision, GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent,
+};
+
+/// serde, for the `impl_named!` macro (the `serde` feature).
+#[cfg(feature = "serde")]
+#[doc(hidden)]
+pub use serde;
 pub use tangent_graph::{TOUCH_EPS, TangentGraph, avoidance_circles};

@@ -5,13 +5,22 @@
 
 use geometry::{Circle, DVec2, Path, Pose, Turn};
 
-use crate::error::{ConfigError, check_non_negative, check_positive};
-use crate::estimator::{Estimate, EstimatorConfig, estimate, with_radius};
+use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
+use crate::estimator::{Estimate, EstimatorConfig, Sighting, estimate, with_radius};
+use crate::names::Named;
 use crate::tangent_graph::TangentGraph;
 
 /// How far outside an avoidance circle the vehicle is put when its inflation
 /// shrinks, and by how much the goal guard clears a goal circle, metres.
 pub const GUARD_MARGIN: f64 = 1e-3;
+
+/// An estimate's centre counts as on the heading line when the sine of its bearing
+/// from the heading is below this (SPEC §3.3 step 6): there the side it lies on is
+/// round-off, and the last tick's turn decides instead.
+pub const ON_HEADING_SIN: f64 = 1e-3;
+
+/// Bisection steps of the goal guard: enough to halve any f64 interval to one ulp.
+const GUARD_BISECTIONS: usize = 60;
 
 /// Which estimates a replan avoids.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -22,15 +31,20 @@ pub enum Memory {
     All,
 }
 
-impl Memory {
+impl Named for Memory {
+    const WHAT: &'static str = "memory";
+    const ALL: &'static [Memory] = &[Memory::Current, Memory::All];
+
     /// The TOML / CSV name: `current` or `all`.
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Memory::Current => "current",
             Memory::All => "all",
         }
     }
 }
+
+crate::impl_named!(Memory);
 
 /// The online planner's parameters. Defaults are SPEC §3.3's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,16 +84,14 @@ impl OnlineConfig {
     /// [`ConfigError`] naming the field.
     pub fn validate(&self, sensor_range: f64) -> Result<(), ConfigError> {
         self.estimator.validate()?;
-        check_positive("safe_distance", self.safe_distance)?;
-        check_positive("track_timeout", self.track_timeout)?;
-        check_non_negative("clearance", self.clearance)?;
+        check_positive(ConfigField::SafeDistance, self.safe_distance)?;
+        check_positive(ConfigField::TrackTimeout, self.track_timeout)?;
+        check_non_negative(ConfigField::Clearance, self.clearance)?;
         if let Some(g) = self.track_gate {
-            check_positive("track_gate", g)?;
+            check_positive(ConfigField::TrackGate, g)?;
         }
         if self.safe_distance > sensor_range {
-            return Err(ConfigError::Inconsistent {
-                rule: format!("safe_distance ({}) must not exceed sensor_range ({sensor_range})", self.safe_distance),
-            });
+            return Err(ConfigError::SafeDistanceAboveRange { safe_distance: self.safe_distance, sensor_range });
         }
         Ok(())
     }
@@ -107,6 +119,15 @@ pub enum Decision {
     Follow(Path),
     /// No plan exists: turn at the full rate this way.
     Turn(Turn),
+}
+
+/// Why the planner plans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Plan {
+    /// A new estimate: counted as a replan, logged as an event, picks a turn side.
+    New,
+    /// A retry while turning with no plan (same track and `k`): not counted.
+    Retry,
 }
 
 /// One replan, for the flight log.
@@ -196,6 +217,22 @@ impl OnlinePlanner {
         &self.track
     }
 
+    /// The estimate the last plan was made around, and its track.
+    pub fn current_estimate(&self) -> Option<(&Estimate, u32)> {
+        self.current.as_ref().map(|(e, t)| (e, *t))
+    }
+
+    /// The avoidance circles of the last plan, one per estimate it avoided (the
+    /// current one first), as used after the inflation rules.
+    pub fn avoided_circles(&self) -> &[Circle] {
+        &self.planned
+    }
+
+    /// The safe distance `D_safe`, metres: hits this close are detections.
+    pub fn safe_distance(&self) -> f64 {
+        self.config.safe_distance
+    }
+
     /// One sensor tick at time `now` (seconds) and pose `pose`, with the sensor's hits
     /// as (point, distance), in ray order (one at most for the paper's forward ray);
     /// `last_turn` is how the vehicle turned over the last tick (`None`: straight).
@@ -214,11 +251,11 @@ impl OnlinePlanner {
         if outside {
             self.track.estimates += 1;
             self.replans += 1;
-            return self.replan(now, pose, last_turn, true);
+            return self.replan(now, pose, last_turn, Plan::New);
         }
         if self.turning.is_some() {
             // Retry with the same track and k from the new pose (not a replan).
-            return self.replan(now, pose, last_turn, false);
+            return self.replan(now, pose, last_turn, Plan::Retry);
         }
         Decision::Keep
     }
@@ -254,15 +291,20 @@ impl OnlinePlanner {
     /// The current track's estimate for a vehicle at `pose`, with the goal guard.
     fn make_estimate(&self, pose: Pose) -> Estimate {
         let c = &self.config;
-        let (x, h) = (pose.position, pose.direction());
-        let e = estimate(&c.estimator, &self.track.points, self.track.estimates, x, h, self.turn_radius, c.clearance);
-        self.goal_guard(e, x, h)
+        let sighting = Sighting {
+            points: &self.track.points,
+            k: self.track.estimates,
+            position: pose.position,
+            heading: pose.direction(),
+        };
+        let e = estimate(&c.estimator, &sighting, self.turn_radius, c.clearance);
+        self.goal_guard(e, &sighting)
     }
 
     /// If both goal turning circles overlap the avoidance circle, pull the radius back
     /// towards the core's, just enough that one is clear by [`GUARD_MARGIN`], never
     /// below the core's.
-    fn goal_guard(&self, e: Estimate, x: DVec2, h: DVec2) -> Estimate {
+    fn goal_guard(&self, e: Estimate, sighting: &Sighting<'_>) -> Estimate {
         let r = self.turn_radius;
         let goal_circles = [Turn::Left, Turn::Right].map(|t| self.goal.turning_circle(r, t).circle());
         let clear = |e: &Estimate| {
@@ -272,14 +314,14 @@ impl OnlinePlanner {
         if clear(&e) {
             return e;
         }
-        let at = |radius| with_radius(e.core, e.core_kind, e.k, radius, &self.track.points, x, h);
+        let at = |radius| with_radius(e.core, e.core_kind, radius, &Sighting { k: e.k, ..*sighting });
         let floor = at(e.core.radius);
         if !clear(&floor) {
             return floor;
         }
         // Bisection for the largest radius that clears a goal circle.
         let (mut lo, mut hi) = (e.core.radius, e.circle.radius);
-        for _ in 0..60 {
+        for _ in 0..GUARD_BISECTIONS {
             let mid = 0.5 * (lo + hi);
             if clear(&at(mid)) {
                 lo = mid;
@@ -304,12 +346,12 @@ impl OnlinePlanner {
         (d >= e.circle.radius).then(|| Circle::new(e.circle.center, (d - GUARD_MARGIN).max(e.circle.radius)))
     }
 
-    fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, count: bool) -> Decision {
+    fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, why: Plan) -> Decision {
         // A retry re-makes the estimate of the same track and k for the new pose; if a
         // new track has started but made no estimate yet, the estimate being turned
         // away from stays as it is.
         let (e, track) = match self.current {
-            Some(current) if !count && self.track.estimates == 0 => current,
+            Some(current) if why == Plan::Retry && self.track.estimates == 0 => current,
             _ => (self.make_estimate(pose), self.track.id),
         };
         self.current = Some((e, track));
@@ -333,7 +375,7 @@ impl OnlinePlanner {
             }
         }
         let plan = if inside { None } else { self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok() };
-        if count {
+        if why == Plan::New {
             if plan.is_none() {
                 self.infeasible += 1;
             }
@@ -354,7 +396,7 @@ impl OnlinePlanner {
             None => {
                 // A new infeasible estimate picks its side; a retry keeps turning.
                 let side = match self.turning {
-                    Some(side) if !count => side,
+                    Some(side) if why == Plan::Retry => side,
                     _ => turn_away(pose, e.circle.center, last_turn),
                 };
                 self.turning = Some(side);
@@ -371,7 +413,7 @@ fn turn_away(pose: Pose, center: DVec2, last_turn: Option<Turn>) -> Turn {
     let to = center - pose.position;
     let len = to.length();
     let sin = if len > 0.0 { h.perp_dot(to) / len } else { 0.0 };
-    if sin.abs() >= 1e-3 {
+    if sin.abs() >= ON_HEADING_SIN {
         if sin > 0.0 { Turn::Right } else { Turn::Left }
     } else {
         match last_turn {

@@ -15,9 +15,10 @@
 //! Search: A* over tangent states (a state is "arrived on circle Z by the tangent from
 //! Y"), with the straight-line distance to the goal as the heuristic (consistent:
 //! every edge is at least as long as the displacement it makes). Tangents are built
-//! lazily, when their circle is first expanded, and collision checks are lazy too: an
-//! edge is checked when the state it reaches is popped, so edges the search never
-//! needs are never checked.
+//! lazily, when their circle is first expanded; each tangent is checked for
+//! collisions when it is built (eagerly, so that a blocked one never enters the
+//! queue), and the verdict is shared with its reverse. Arcs are checked when the
+//! state that needs them is popped.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -36,10 +37,16 @@ pub const TOUCH_EPS: f64 = 1e-9;
 /// State bit: closed by the search.
 const CLOSED: u8 = 1;
 
-/// Verdicts of `TangentGraph::line_free`.
-const UNKNOWN: u8 = 0;
-const FREE: u8 = 1;
-const BLOCKED: u8 = 2;
+/// What is known of one tangent segment's collisions (shared with its reverse).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// Not checked yet.
+    Unknown,
+    /// Checked: it hits no avoidance circle.
+    Free,
+    /// Checked: it enters an avoidance circle.
+    Blocked,
+}
 
 /// What a node of the graph is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,7 +60,7 @@ enum Role {
 struct Node {
     circle: DirectedCircle,
     role: Role,
-    /// Range into `Workspace::neighbors`: the blockers that overlap this circle, the
+    /// Range into `TangentGraph::neighbors`: the blockers that overlap this circle, the
     /// only ones that can block an arc on it.
     neighbors: (u32, u32),
     /// Index of the blocker this node follows (obstacle nodes), to skip in checks.
@@ -131,7 +138,7 @@ pub struct TangentGraph {
     grid: CircleGrid,
     /// `[from * nodes + to]`: whether the tangent between the two nodes is free, shared
     /// with its reverse.
-    line_free: Vec<u8>,
+    line_free: Vec<Verdict>,
     /// How many states the last search closed (for benchmarks and tests).
     expanded: usize,
 }
@@ -224,7 +231,7 @@ impl TangentGraph {
         self.built.clear();
         self.built.resize(n, false);
         self.line_free.clear();
-        self.line_free.resize(n * n, UNKNOWN);
+        self.line_free.resize(n * n, Verdict::Unknown);
         self.state_offset.clear();
         self.state_offset.resize(n, 0);
     }
@@ -339,11 +346,11 @@ impl TangentGraph {
             let Some(t) = from.circle.tangent_to(&to.circle) else { continue };
             let n = self.nodes.len();
             let known = self.line_free[node as usize * n + j];
-            let free = if known != UNKNOWN {
-                known == FREE
+            let free = if known != Verdict::Unknown {
+                known == Verdict::Free
             } else {
                 let free = self.line_clear(t.start, t.direction, t.length);
-                let verdict = if free { FREE } else { BLOCKED };
+                let verdict = if free { Verdict::Free } else { Verdict::Blocked };
                 self.line_free[node as usize * n + j] = verdict;
                 self.line_free[(j ^ 1) * n + (node as usize ^ 1)] = verdict;
                 free

@@ -1,6 +1,7 @@
-//! `runner check`: re-runs committed experiments and compares every episode with the
-//! committed `episodes.csv`: outcome and replan counts exactly, flown and known-map
-//! lengths within 1e-9 relative.
+//! `runner check`: re-runs committed experiments and compares their deterministic
+//! outputs with the committed ones: every column of `episodes.csv` and
+//! `summary.csv`, numbers within [`LENGTH_TOLERANCE`] relative, everything else
+//! exactly.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -8,16 +9,12 @@ use std::path::Path;
 use anyhow::Context;
 
 use crate::config::Experiment;
-use crate::sweep::{self, COLUMNS, Totals};
+use crate::report;
+use crate::sweep::{self, Totals, Writers};
 
-/// Relative tolerance on lengths: far above the last-bit noise of a different libm,
+/// Relative tolerance on numbers: far above the last-bit noise of a different libm,
 /// far below any change a planner edit makes.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
-
-/// Columns compared exactly.
-pub const EXACT: [&str; 3] = ["outcome", "replans", "infeasible_replans"];
-/// Columns compared within [`LENGTH_TOLERANCE`] relative.
-pub const LENGTHS: [&str; 2] = ["flown_length", "known_length"];
 
 /// One difference between the committed and the recomputed results.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -26,11 +23,11 @@ pub struct Moved {
     pub experiment: String,
     /// Cell index.
     pub cell: String,
-    /// Scene seed.
+    /// Scene seed (`-` for a summary row).
     pub seed: String,
     /// Planner.
     pub planner: String,
-    /// Column.
+    /// Column (`summary:<column>` for a summary column).
     pub column: String,
     /// Committed value.
     pub old: String,
@@ -38,25 +35,22 @@ pub struct Moved {
     pub new: String,
 }
 
-/// An episode's identity in a CSV: (cell, seed, planner).
-type Key = (String, String, String);
-/// A CSV row by column name.
-type Row = BTreeMap<String, String>;
+/// A CSV's rows by their key columns' values, each row by column name.
+type Indexed = (Vec<String>, BTreeMap<Vec<String>, BTreeMap<String, String>>);
 
-fn index(csv_text: &str) -> anyhow::Result<(Vec<String>, BTreeMap<Key, Row>)> {
+fn index(csv_text: &str, key: &[&str]) -> anyhow::Result<Indexed> {
     let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
     let header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
     let mut rows = BTreeMap::new();
     for record in reader.records() {
-        let record = record?;
-        let row: Row = header.iter().cloned().zip(record.iter().map(String::from)).collect();
-        let key = (row["cell"].clone(), row["seed"].clone(), row["planner"].clone());
-        rows.insert(key, row);
+        let row: BTreeMap<String, String> = header.iter().cloned().zip(record?.iter().map(String::from)).collect();
+        let k = key.iter().map(|c| row.get(*c).cloned().unwrap_or_default()).collect();
+        rows.insert(k, row);
     }
     Ok((header, rows))
 }
 
-fn same_length(a: &str, b: &str) -> bool {
+fn same_value(a: &str, b: &str) -> bool {
     match (a.parse::<f64>(), b.parse::<f64>()) {
         // Bit-equal first: covers infinities; NaN is written as an empty field.
         (Ok(x), Ok(y)) => x.to_bits() == y.to_bits() || (x - y).abs() <= LENGTH_TOLERANCE * x.abs().max(y.abs()),
@@ -64,60 +58,88 @@ fn same_length(a: &str, b: &str) -> bool {
     }
 }
 
-/// Re-runs `experiment` (on the current rayon pool) and compares it with
-/// `committed` (an `episodes.csv`).
+/// One CSV file's comparison.
+struct Table<'a> {
+    experiment: &'a str,
+    /// Key columns: cell, then seed (absent in the summary), then planner.
+    key: &'a [&'a str],
+    /// Prefix of a moved column's name.
+    prefix: &'a str,
+}
+
+impl Table<'_> {
+    fn compare(&self, old_text: &str, new_text: &str, out: &mut Vec<Moved>) -> anyhow::Result<()> {
+        let (old_header, old) = index(old_text, self.key)?;
+        let (new_header, new) = index(new_text, self.key)?;
+        let moved = |key: &[String], column: &str, old: &str, new: &str| {
+            let part =
+                |name: &str| self.key.iter().position(|k| *k == name).map_or("-".to_string(), |i| key[i].clone());
+            Moved {
+                experiment: self.experiment.to_string(),
+                cell: part("cell"),
+                seed: part("seed"),
+                planner: part("planner"),
+                column: format!("{}{column}", self.prefix),
+                old: old.to_string(),
+                new: new.to_string(),
+            }
+        };
+        let none = vec!["-".to_string(); self.key.len()];
+        if old_header != new_header {
+            out.push(moved(&none, "header", &old_header.join(","), &new_header.join(",")));
+        }
+        for (key, new_row) in &new {
+            let Some(old_row) = old.get(key) else {
+                out.push(moved(key, "row", "(missing)", "(present)"));
+                continue;
+            };
+            for column in &new_header {
+                let (a, b) = (old_row.get(column).map_or("", String::as_str), new_row[column].as_str());
+                if !same_value(a, b) {
+                    out.push(moved(key, column, a, b));
+                }
+            }
+        }
+        for key in old.keys().filter(|k| !new.contains_key(*k)) {
+            out.push(moved(key, "row", "(present)", "(missing)"));
+        }
+        Ok(())
+    }
+}
+
+/// Re-runs `experiment` (on the current rayon pool) and compares it with the
+/// committed results in `dir` (`episodes.csv`, `summary.csv`).
 ///
 /// # Errors
-/// A run or parse error.
-pub fn compare(experiment: &Experiment, committed: &Path) -> anyhow::Result<Vec<Moved>> {
-    let old_text =
-        std::fs::read_to_string(committed).with_context(|| format!("cannot read {}", committed.display()))?;
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    writer.write_record(COLUMNS)?;
-    let mut totals = Totals::new(experiment);
-    sweep::run(experiment, 0, &mut writer, &mut totals, &|_| {})?;
-    let new_text = String::from_utf8(writer.into_inner().context("csv buffer")?)?;
-    let (old_header, old) = index(&old_text)?;
-    let (_, new) = index(&new_text)?;
-    let name = experiment.file.name.clone();
-    let moved = |key: &Key, column: &str, old: &str, new: &str| Moved {
-        experiment: name.clone(),
-        cell: key.0.clone(),
-        seed: key.1.clone(),
-        planner: key.2.clone(),
-        column: column.to_string(),
-        old: old.to_string(),
-        new: new.to_string(),
+/// A run or parse error, or a missing committed file.
+pub fn compare(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Moved>> {
+    let read = |name: &str| {
+        let file = dir.join(name);
+        std::fs::read_to_string(&file).with_context(|| format!("cannot read {}", file.display()))
     };
+    let (old_episodes, old_summary) = (read("episodes.csv")?, read("summary.csv")?);
+    let mut episodes = csv::Writer::from_writer(Vec::new());
+    let mut timing = csv::Writer::from_writer(Vec::new());
+    let mut totals = Totals::new(experiment);
+    sweep::run(experiment, 0, Writers { episodes: &mut episodes, timing: &mut timing }, &mut totals, &|_| {})?;
+    let new_episodes = String::from_utf8(episodes.into_inner().context("csv buffer")?)?;
+    let new_summary = String::from_utf8(report::summary_csv(experiment, &totals)?)?;
+    let name = experiment.file.name.as_str();
     let mut out = Vec::new();
-    if old_header.iter().map(String::as_str).ne(COLUMNS) {
-        out.push(moved(&("-".into(), "-".into(), "-".into()), "header", &old_header.join(","), &COLUMNS.join(",")));
-    }
-    for (key, new_row) in &new {
-        let Some(old_row) = old.get(key) else {
-            out.push(moved(key, "episode", "(missing)", "(present)"));
-            continue;
-        };
-        for c in EXACT {
-            let (a, b) = (old_row.get(c).map_or("", String::as_str), new_row[c].as_str());
-            if a != b {
-                out.push(moved(key, c, a, b));
-            }
-        }
-        for c in LENGTHS {
-            let (a, b) = (old_row.get(c).map_or("", String::as_str), new_row[c].as_str());
-            if !same_length(a, b) {
-                out.push(moved(key, c, a, b));
-            }
-        }
-    }
-    for key in old.keys().filter(|k| !new.contains_key(*k)) {
-        out.push(moved(key, "episode", "(present)", "(missing)"));
-    }
+    Table { experiment: name, key: &["cell", "seed", "planner"], prefix: "" }.compare(
+        &old_episodes,
+        &new_episodes,
+        &mut out,
+    )?;
+    Table { experiment: name, key: &["cell", "planner"], prefix: "summary:" }.compare(
+        &old_summary,
+        &new_summary,
+        &mut out,
+    )?;
     Ok(out)
 }
 
-/// The moved episodes as an aligned table.
+/// The moved values as an aligned table.
 pub fn table(moved: &[Moved]) -> String {
     let head = ["experiment", "cell", "seed", "planner", "column", "old", "new"];
     let rows: Vec<[&str; 7]> = moved

@@ -1,18 +1,26 @@
-//! The experiment file: TOML parsed once into validated types.
+//! The experiment file: TOML parsed once into typed, validated values.
 //!
 //! An experiment is a base configuration (scene, vehicle, sensor, planners) and a list
 //! of `[[sweep]]` tables; each key a sweep gives as a list is swept, the cartesian
 //! product of a sweep's lists is its cells, and the experiment's cells are those of all
-//! its sweeps in order. Every error names the file, the line where it can, and the key.
+//! its sweeps in order. Leaves are typed where they are parsed (`fit`, `memory`, a
+//! planner's `kind`, a sweep key, a plot's metric are enums), and every error names
+//! the file, the line of the offending value (from the spanned TOML tree, see
+//! [`Locator`]) and its path (`planners[1].fit`). [`ExperimentFile`] is the file as
+//! written, kept for the manifest; everything after loading reads [`Experiment`].
 
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use geometry::{Circle, DVec2, Pose};
-use planner::{EstimatorConfig, Fit, FlightConfig, Memory, OnlineConfig, PlannerChoice, Vehicle};
-use sensor::{FieldSpec, Obstacle, SensorConfig, ShapeMix};
+use planner::{ConfigField, EstimatorConfig, Fit, FlightConfig, Memory, Named, OnlineConfig, PlannerChoice, Vehicle};
+use sensor::{FieldSpec, Obstacle, SensorConfig, SensorField, ShapeMix};
 use serde::{Deserialize, Serialize};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use crate::keys::{Metric, SweepKey, SweepValue, ValueKind};
 
 /// The most episodes one experiment may ask for: refused up front, with the limit.
 pub const MAX_EPISODES: u64 = 50_000_000;
@@ -21,18 +29,18 @@ pub const MAX_CELLS: usize = 100_000;
 
 /// A bad experiment file: where and what.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ConfigError {
+pub struct ExperimentError {
     /// The file.
     pub file: PathBuf,
     /// The line (1-based), where known.
     pub line: Option<usize>,
-    /// The key, dotted (`vehicle.turn_radius`), where there is one.
+    /// The value's path (`planners[1].fit`), where there is one.
     pub field: Option<String>,
     /// What is wrong.
     pub message: String,
 }
 
-impl fmt::Display for ConfigError {
+impl fmt::Display for ExperimentError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file.display())?;
         if let Some(line) = self.line {
@@ -45,10 +53,10 @@ impl fmt::Display for ConfigError {
     }
 }
 
-impl std::error::Error for ConfigError {}
+impl std::error::Error for ExperimentError {}
 
-/// A number or a list of numbers (a swept key).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+/// A value or a list of values (a swept key).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum OneOrMany<T> {
     /// One value.
@@ -57,12 +65,57 @@ pub enum OneOrMany<T> {
     Many(Vec<T>),
 }
 
-impl<T: Clone> OneOrMany<T> {
-    fn values(&self) -> Vec<T> {
+impl<T> OneOrMany<T> {
+    fn into_values(self) -> Vec<T> {
         match self {
-            OneOrMany::One(v) => vec![v.clone()],
-            OneOrMany::Many(v) => v.clone(),
+            OneOrMany::One(v) => vec![v],
+            OneOrMany::Many(v) => v,
         }
+    }
+}
+
+/// By hand rather than `untagged`, so that a bad element's own message (`unknown fit
+/// "x": expected one of ...`) reaches the user.
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::IntoDeserializer;
+        struct Visitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Visitor<T> {
+            type Value = OneOrMany<T>;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a value or a list of values")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element()? {
+                    out.push(v);
+                }
+                Ok(OneOrMany::Many(out))
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+        }
+        d.deserialize_any(Visitor(std::marker::PhantomData))
     }
 }
 
@@ -316,8 +369,7 @@ impl Default for SensorFile {
 }
 
 /// Which planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PlannerKind {
     /// The paper's online planner.
     Online,
@@ -326,6 +378,21 @@ pub enum PlannerKind {
     /// The known-map planner on the true obstacles.
     Known,
 }
+
+impl Named for PlannerKind {
+    const WHAT: &'static str = "planner kind";
+    const ALL: &'static [PlannerKind] = &[PlannerKind::Online, PlannerKind::Fixed, PlannerKind::Known];
+
+    fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Online => "online",
+            PlannerKind::Fixed => "fixed",
+            PlannerKind::Known => "known",
+        }
+    }
+}
+
+planner::impl_named!(PlannerKind);
 
 /// One planner. A missing key takes its value from [`PlannerFile::default`] (SPEC
 /// §3.3's defaults).
@@ -345,9 +412,9 @@ pub struct PlannerFile {
     /// `R_max`, metres.
     pub r_max: f64,
     /// `none`, `circumcircle` or `least_squares`.
-    pub fit: String,
+    pub fit: Fit,
     /// `current` or `all`.
-    pub memory: String,
+    pub memory: Memory,
     /// `T`, seconds.
     pub track_timeout: f64,
     /// Inflation, metres.
@@ -368,8 +435,8 @@ impl Default for PlannerFile {
             r1: estimator.r1,
             growth: estimator.growth,
             r_max: estimator.r_max,
-            fit: estimator.fit.name().into(),
-            memory: online.memory.name().into(),
+            fit: estimator.fit,
+            memory: online.memory,
             track_timeout: online.track_timeout,
             clearance: online.clearance,
             track_gate: online.track_gate,
@@ -377,44 +444,83 @@ impl Default for PlannerFile {
     }
 }
 
-/// One sweep: the keys it sets, a list for a swept key.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+/// One sweep: its name and the keys it sets, a list for a swept key. The keys are
+/// [`SweepKey`]s; each value is parsed to its key's type.
+#[derive(Debug, Clone, Default)]
 pub struct SweepFile {
     /// Name, for the `sweep` CSV column and plots.
     pub name: String,
-    /// `v`.
-    pub speed: Option<OneOrMany<f64>>,
-    /// `r`.
-    pub turn_radius: Option<OneOrMany<f64>>,
-    /// Body radius.
-    pub body_radius: Option<OneOrMany<f64>>,
-    /// `D_sens`.
-    pub sensor_range: Option<OneOrMany<f64>>,
-    /// Sensor ticks per second.
-    pub sensor_rate: Option<OneOrMany<f64>>,
-    /// Range noise.
-    pub noise: Option<OneOrMany<f64>>,
-    /// Dropout.
-    pub dropout: Option<OneOrMany<f64>>,
-    /// `D_safe`.
-    pub safe_distance: Option<OneOrMany<f64>>,
-    /// `R1`.
-    pub r1: Option<OneOrMany<f64>>,
-    /// Growth.
-    pub growth: Option<OneOrMany<f64>>,
-    /// `R_max`.
-    pub r_max: Option<OneOrMany<f64>>,
-    /// Clearance.
-    pub clearance: Option<OneOrMany<f64>>,
-    /// `T`.
-    pub track_timeout: Option<OneOrMany<f64>>,
-    /// Time limit.
-    pub max_time: Option<OneOrMany<f64>>,
-    /// Fit.
-    pub fit: Option<OneOrMany<String>>,
-    /// Memory.
-    pub memory: Option<OneOrMany<String>>,
+    /// Each key the sweep sets and its values, in axis order.
+    pub values: BTreeMap<SweepKey, Vec<SweepValue>>,
+    /// Keys that are not sweep keys: refused when the file is resolved, where the
+    /// key's own line is known.
+    pub unknown: Vec<String>,
+}
+
+impl<'de> Deserialize<'de> for SweepFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = SweepFile;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a sweep table: `name` and sweep keys")
+            }
+
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<SweepFile, A::Error> {
+                use serde::de::Error;
+                let mut sweep = SweepFile::default();
+                let mut named = false;
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "name" {
+                        sweep.name = map.next_value()?;
+                        named = true;
+                        continue;
+                    }
+                    let Ok(key) = key.parse::<SweepKey>() else {
+                        map.next_value::<serde::de::IgnoredAny>()?;
+                        sweep.unknown.push(key);
+                        continue;
+                    };
+                    let values: Vec<SweepValue> = match key.info().kind {
+                        ValueKind::Number => map
+                            .next_value::<OneOrMany<f64>>()?
+                            .into_values()
+                            .into_iter()
+                            .map(SweepValue::Number)
+                            .collect(),
+                        ValueKind::Fit => {
+                            map.next_value::<OneOrMany<Fit>>()?.into_values().into_iter().map(SweepValue::Fit).collect()
+                        }
+                        ValueKind::Memory => map
+                            .next_value::<OneOrMany<Memory>>()?
+                            .into_values()
+                            .into_iter()
+                            .map(SweepValue::Memory)
+                            .collect(),
+                    };
+                    sweep.values.insert(key, values);
+                }
+                if !named {
+                    return Err(A::Error::missing_field("name"));
+                }
+                Ok(sweep)
+            }
+        }
+        d.deserialize_map(Visitor)
+    }
+}
+
+impl Serialize for SweepFile {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(1 + self.values.len()))?;
+        map.serialize_entry("name", &self.name)?;
+        for (key, values) in &self.values {
+            map.serialize_entry(key.name(), values)?;
+        }
+        map.end()
+    }
 }
 
 /// One figure.
@@ -439,15 +545,15 @@ pub struct PlotFile {
     /// For `paths`: draw estimate circles (dashed).
     #[serde(default = "yes")]
     pub estimates: bool,
-    /// For `trend`: the swept key on the x axis.
-    pub x: Option<String>,
-    /// For `trend`: the CSV column on the y axis.
-    pub y: Option<String>,
+    /// For `trend`: the swept key on the x axis (default `turn_radius`).
+    pub x: Option<SweepKey>,
+    /// For `trend`: the metric on the y axis (default `flown_length`).
+    pub y: Option<Metric>,
     /// For `trend`: a second swept key; one series per value of it (and planner).
-    pub series: Option<String>,
+    pub series: Option<SweepKey>,
     /// Only cells whose swept keys have these values, e.g. `{ growth = 1.5 }`.
     #[serde(default)]
-    pub fix: BTreeMap<String, f64>,
+    pub fix: BTreeMap<SweepKey, f64>,
 }
 
 /// What a figure is.
@@ -460,36 +566,33 @@ pub enum PlotKind {
     Trend,
 }
 
-/// The swept values of one cell.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The swept values of one cell and its resolved configuration.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Cell {
     /// Its sweep's name.
     pub sweep: String,
-    /// Each swept or set key and its value, as text for the CSV and legends.
-    pub set: BTreeMap<String, String>,
-    /// Vehicle.
-    #[serde(skip)]
+    /// Each key its sweep sets and the value it has here, in axis order.
+    pub set: Vec<(SweepKey, SweepValue)>,
+    /// The vehicle.
     pub vehicle: Vehicle,
-    /// Sensor.
-    #[serde(skip)]
+    /// The sensor.
     pub sensor: SensorConfig,
-    /// Sensor rate.
+    /// Sensor ticks per second.
     pub sensor_rate: f64,
-    /// Time limit.
+    /// Time limit, seconds (`None`: ten times the straight-line time).
     pub max_time: Option<f64>,
     /// Each planner's resolved configuration.
     pub planners: Vec<ResolvedPlanner>,
 }
 
 /// A planner with every value known.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedPlanner {
     /// Label.
     pub name: String,
     /// Kind.
     pub kind: PlannerKind,
     /// For the online and fixed planners.
-    #[serde(skip)]
     pub online: OnlineConfig,
     /// Clearance (all kinds).
     pub clearance: f64,
@@ -502,6 +605,11 @@ impl ResolvedPlanner {
             PlannerKind::Known => PlannerChoice::Known { clearance: self.clearance },
             PlannerKind::Online | PlannerKind::Fixed => PlannerChoice::Online(self.online),
         }
+    }
+
+    /// Whether it senses (and so has a safe distance and estimates).
+    pub fn is_online(&self) -> bool {
+        self.kind != PlannerKind::Known
     }
 }
 
@@ -520,8 +628,49 @@ impl Cell {
     /// The clearance the known-map reference path of this cell uses: the first
     /// planner's.
     pub fn reference_clearance(&self) -> f64 {
-        self.planners.first().map_or(2.0, |p| p.clearance)
+        self.planners.first().map_or(OnlineConfig::default().clearance, |p| p.clearance)
     }
+
+    /// The value `key` has in this cell, if its sweep sets it.
+    pub fn value(&self, key: SweepKey) -> Option<SweepValue> {
+        self.set.iter().find(|(k, _)| *k == key).map(|(_, v)| *v)
+    }
+}
+
+/// A figure, resolved: which cells and planners it shows, and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotSpec {
+    /// File name inside the output folder.
+    pub file: String,
+    /// Title (empty: a default).
+    pub title: String,
+    /// The cells it shows, by index.
+    pub cells: Vec<usize>,
+    /// The planners it shows, by index.
+    pub planners: Vec<usize>,
+    /// What it draws.
+    pub kind: PlotSpecKind,
+}
+
+/// What a figure draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotSpecKind {
+    /// Flown paths on the scene as written.
+    Paths {
+        /// Draw the known-map path too.
+        known: bool,
+        /// Draw estimate circles.
+        estimates: bool,
+    },
+    /// A metric against a swept key.
+    Trend {
+        /// The x axis.
+        x: SweepKey,
+        /// The y axis.
+        y: Metric,
+        /// One series per value of this key (and planner).
+        series: Option<SweepKey>,
+    },
 }
 
 /// A validated experiment.
@@ -537,21 +686,23 @@ pub struct Experiment {
     pub cells: Vec<Cell>,
     /// The fixed obstacles.
     pub obstacles: Vec<Obstacle>,
-    /// Start and goal.
+    /// Start.
     pub start: Pose,
     /// Goal.
     pub goal: Pose,
     /// The random field, if any.
     pub field: Option<FieldSpec>,
+    /// The figures.
+    pub plots: Vec<PlotSpec>,
 }
 
 impl Experiment {
     /// Reads and validates `path`.
     ///
     /// # Errors
-    /// A [`ConfigError`] naming the file, line and field.
-    pub fn load(path: &Path) -> Result<Experiment, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+    /// An [`ExperimentError`] naming the file, line and field.
+    pub fn load(path: &Path) -> Result<Experiment, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError {
             file: path.to_path_buf(),
             line: None,
             field: None,
@@ -563,25 +714,26 @@ impl Experiment {
     /// Parses and validates `text`, read from `path`.
     ///
     /// # Errors
-    /// A [`ConfigError`] naming the file, line and field.
-    pub fn parse(path: &Path, text: &str) -> Result<Experiment, ConfigError> {
+    /// An [`ExperimentError`] naming the file, line and field.
+    pub fn parse(path: &Path, text: &str) -> Result<Experiment, ExperimentError> {
+        let locator = Locator::new(text);
         let file: ExperimentFile = toml::from_str(text).map_err(|e| {
-            let start = e.span().map(|s| s.start.min(text.len()));
-            let line = start.map(|s| text[..s].matches('\n').count() + 1);
-            ConfigError {
+            let at = e.span().map(|s| s.start.min(text.len()));
+            ExperimentError {
                 file: path.to_path_buf(),
-                line,
-                field: start.and_then(|s| key_before(text, s)),
+                line: at.map(|s| locator.line_at(s)),
+                field: at.and_then(|s| locator.path_at(s)),
                 message: e.message().trim().to_string(),
             }
         })?;
-        let fail = |field: &str, message: String| ConfigError {
+        let fail = |field: &str, message: String| ExperimentError {
             file: path.to_path_buf(),
-            line: locate(text, field),
+            line: locator.line(field),
             field: Some(field.to_string()),
             message,
         };
-        let mut experiment = resolve(path, file, &fail)?;
+        let mut experiment = resolve(file, &fail)?;
+        experiment.path = path.to_path_buf();
         experiment.source = text.to_string();
         Ok(experiment)
     }
@@ -591,61 +743,149 @@ impl Experiment {
         let per_cell: u64 = self.cells.iter().map(|c| c.planners.len() as u64).sum();
         per_cell * self.file.seeds.count
     }
-}
 
-/// The key whose value starts at byte `at`: the last `name =` on its line before it,
-/// prefixed by the table header above (a best effort for the error message).
-fn key_before(text: &str, at: usize) -> Option<String> {
-    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
-    let before = &text[line_start..at];
-    let eq = before.rfind('=')?;
-    let key = before[..eq].trim_end().rsplit(|c: char| !(c.is_alphanumeric() || c == '_')).next()?;
-    if key.is_empty() {
-        return None;
+    /// The index of the planner called `name`.
+    pub fn planner_index(&self, name: &str) -> Option<usize> {
+        self.file.planners.iter().enumerate().find(|(_, p)| planner_name(p) == name).map(|(i, _)| i)
     }
-    let table = text[..line_start]
-        .lines()
-        .rev()
-        .find(|l| l.trim_start().starts_with('['))
-        .map(|l| l.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string());
-    let inline = before[..eq].rfind('{').and_then(|b| {
-        let outer = before[..b].rfind('=')?;
-        let name = before[..outer].trim_end().rsplit(|c: char| !(c.is_alphanumeric() || c == '_')).next()?;
-        (!name.is_empty()).then(|| name.to_string())
-    });
-    let mut parts: Vec<String> = table.into_iter().collect();
-    parts.extend(inline);
-    parts.push(key.to_string());
-    Some(parts.join("."))
+
+    /// Every planner's name, in order.
+    pub fn planner_names(&self) -> Vec<String> {
+        self.file.planners.iter().map(planner_name).collect()
+    }
 }
 
-/// The line of key `field` (dotted, last part the key) in `text`, by a scan: the first
-/// line `key =` after the table header of its first part, else anywhere.
-fn locate(text: &str, field: &str) -> Option<usize> {
-    let mut parts = field.split('.').filter(|p| !p.chars().all(|c| c.is_ascii_digit() || c == '[' || c == ']'));
-    let table = parts.next()?;
-    let key = field.rsplit('.').next()?.split('[').next()?;
-    let is_key = |line: &str| {
-        let l = line.trim_start();
-        l.starts_with(key) && l[key.len()..].trim_start().starts_with('=')
-    };
-    let mut in_table = false;
-    let mut anywhere = None;
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if t.starts_with('[') {
-            let name = t.trim_matches(|c| c == '[' || c == ']').trim();
-            in_table = name == table || name.starts_with(&format!("{table}."));
+/// A planner entry's label: its name, or its kind.
+fn planner_name(p: &PlannerFile) -> String {
+    p.name.clone().unwrap_or_else(|| p.kind.name().to_string())
+}
+
+/// Where values are in the file: the spanned TOML tree (`toml::de::DeTable`, whose
+/// every key and value is a [`toml::Spanned`]), asked by path or by byte offset.
+pub struct Locator<'a> {
+    text: &'a str,
+    root: Option<Spanned<DeTable<'a>>>,
+}
+
+/// One step of a path: a key or an array index.
+enum Step<'p> {
+    Key(&'p str),
+    Index(usize),
+}
+
+fn steps(path: &str) -> Vec<Step<'_>> {
+    let mut out = Vec::new();
+    for part in path.split('.') {
+        let mut pieces = part.split('[');
+        if let Some(key) = pieces.next().filter(|k| !k.is_empty()) {
+            out.push(Step::Key(key));
         }
-        if is_key(line) || t.contains(&format!(" {key} =")) || t.contains(&format!("{{{key} =")) {
-            if in_table || key == table {
-                return Some(i + 1);
+        for index in pieces {
+            if let Ok(i) = index.trim_end_matches(']').parse() {
+                out.push(Step::Index(i));
             }
-            anywhere.get_or_insert(i + 1);
         }
     }
-    anywhere
+    out
 }
+
+impl<'a> Locator<'a> {
+    /// The tree of `text` (none if it does not parse; then only offsets are known).
+    pub fn new(text: &'a str) -> Locator<'a> {
+        Locator { text, root: DeTable::parse(text).ok() }
+    }
+
+    /// The 1-based line of byte `offset`.
+    pub fn line_at(&self, offset: usize) -> usize {
+        self.text[..offset.min(self.text.len())].matches('\n').count() + 1
+    }
+
+    /// The line of the value at `path` (`planners[1].fit`), or of its nearest
+    /// ancestor written in the file (a key left to its default has no line of its
+    /// own: its table's is given).
+    pub fn line(&self, path: &str) -> Option<usize> {
+        let root = self.root.as_ref()?;
+        let mut span = None;
+        let mut table: Option<&DeTable<'_>> = Some(root.get_ref());
+        let mut array: Option<&[Spanned<DeValue<'_>>]> = None;
+        for step in steps(path) {
+            let next = match (step, table, array) {
+                (Step::Key(k), Some(t), _) => t.get(k),
+                (Step::Index(i), _, Some(a)) => a.get(i),
+                _ => None,
+            };
+            let Some(value) = next else { break };
+            // An array-of-tables element's span can be empty; keep the last real one.
+            if !value.span().is_empty() {
+                span = Some(value.span());
+            }
+            table = value.get_ref().as_table();
+            array = value.get_ref().as_array().map(|a| &a[..]);
+        }
+        span.map(|s| self.line_at(s.start))
+    }
+
+    /// The path of the value or key at byte `offset`.
+    pub fn path_at(&self, offset: usize) -> Option<String> {
+        let root = self.root.as_ref()?;
+        let mut path = String::new();
+        find_in_table(root.get_ref(), offset, &mut path).then_some(path)
+    }
+}
+
+fn find_in_table(table: &DeTable<'_>, offset: usize, path: &mut String) -> bool {
+    for (key, value) in table.iter() {
+        let len = path.len();
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(key.get_ref());
+        if key.span().contains(&offset) || find_in_value(value, offset, path) {
+            return true;
+        }
+        path.truncate(len);
+    }
+    false
+}
+
+fn find_in_value(value: &Spanned<DeValue<'_>>, offset: usize, path: &mut String) -> bool {
+    match value.get_ref() {
+        DeValue::Table(t) => find_in_table(t, offset, path) || value.span().contains(&offset),
+        DeValue::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                let len = path.len();
+                path.push_str(&format!("[{i}]"));
+                if find_in_value(v, offset, path) {
+                    return true;
+                }
+                path.truncate(len);
+            }
+            value.span().contains(&offset)
+        }
+        _ => value.span().contains(&offset),
+    }
+}
+
+/// Where the base value of `field` is written, for planner `planner`.
+fn base_path(field: ConfigField, planner: usize) -> String {
+    match field {
+        ConfigField::Speed => "vehicle.speed".into(),
+        ConfigField::TurnRadius => "vehicle.turn_radius".into(),
+        ConfigField::BodyRadius => "vehicle.body_radius".into(),
+        ConfigField::SensorRate => "sensor.rate".into(),
+        ConfigField::MaxTime => "max_time".into(),
+        ConfigField::Sensor(SensorField::Range) => "sensor.range".into(),
+        ConfigField::Sensor(SensorField::Rays) => "sensor.rays".into(),
+        ConfigField::Sensor(SensorField::FieldOfView) => "sensor.field_of_view".into(),
+        ConfigField::Sensor(SensorField::Noise) => "sensor.noise".into(),
+        ConfigField::Sensor(SensorField::Dropout) => "sensor.dropout".into(),
+        ConfigField::Sensor(_) => "sensor".into(),
+        ConfigField::Pose => "scene".into(),
+        other => format!("planners[{planner}].{}", other.name()),
+    }
+}
+
+type Fail<'a> = dyn Fn(&str, String) -> ExperimentError + 'a;
 
 fn pose(v: [f64; 3]) -> Pose {
     Pose::new(v[0], v[1], v[2])
@@ -674,28 +914,30 @@ fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
     }
 }
 
-fn parse_fit(s: &str) -> Option<Fit> {
-    match s {
-        "none" => Some(Fit::None),
-        "circumcircle" => Some(Fit::Circumcircle),
-        "least_squares" => Some(Fit::LeastSquares),
-        _ => None,
+fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, ExperimentError> {
+    check_top(&file, fail)?;
+    let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
+    for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
+        p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
+    let obstacles = obstacles(&file.scene, start, goal, fail)?;
+    let field = field(&file.scene, start, goal, fail)?;
+    let cells = cells(&file, fail)?;
+    let plots =
+        file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
+    let experiment =
+        Experiment { path: PathBuf::new(), source: String::new(), file, cells, obstacles, start, goal, field, plots };
+    if experiment.episode_count() > MAX_EPISODES {
+        return Err(fail(
+            "seeds",
+            format!("{} episodes requested, above the limit of {MAX_EPISODES}", experiment.episode_count()),
+        ));
+    }
+    Ok(experiment)
 }
 
-fn parse_memory(s: &str) -> Option<Memory> {
-    match s {
-        "current" => Some(Memory::Current),
-        "all" => Some(Memory::All),
-        _ => None,
-    }
-}
-
-fn resolve(
-    path: &Path,
-    file: ExperimentFile,
-    fail: &dyn Fn(&str, String) -> ConfigError,
-) -> Result<Experiment, ConfigError> {
+/// The name, the seeds and the planner names.
+fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentError> {
     if file.name.trim().is_empty() || file.name.contains(['/', '\\']) || file.name.starts_with('.') {
         return Err(fail("name", "must be a plain, non-empty folder name".into()));
     }
@@ -708,28 +950,22 @@ fn resolve(
     }
     let mut names = std::collections::HashSet::new();
     for (i, p) in file.planners.iter().enumerate() {
-        let name = p.name.clone().unwrap_or_else(|| kind_name(p.kind).into());
+        let name = planner_name(p);
         if !names.insert(name.clone()) {
             return Err(fail(&format!("planners[{i}].name"), format!("planner name {name:?} is used twice")));
         }
-        if parse_fit(&p.fit).is_none() {
-            return Err(fail("fit", format!("unknown fit {:?}: expected none, circumcircle or least_squares", p.fit)));
-        }
-        if parse_memory(&p.memory).is_none() {
-            return Err(fail("memory", format!("unknown memory {:?}: expected current or all", p.memory)));
-        }
     }
-    let scene = &file.scene;
-    let (start, goal) = (pose(scene.start), pose(scene.goal));
-    for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
-        p.validate().map_err(|e| fail(what, e.to_string()))?;
-    }
+    Ok(())
+}
+
+fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Vec<Obstacle>, ExperimentError> {
     let mut obstacles = Vec::with_capacity(scene.obstacles.len());
     for (i, o) in scene.obstacles.iter().enumerate() {
-        let built = build_obstacle(o).map_err(|e| fail(&format!("scene.obstacles[{i}]"), e.to_string()))?;
+        let at = format!("scene.obstacles[{i}]");
+        let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
         for (what, p) in [("start", start), ("goal", goal)] {
             if built.contains(p.position) {
-                return Err(fail(&format!("scene.obstacles[{i}]"), format!("the {what} pose is inside this obstacle")));
+                return Err(fail(&at, format!("the {what} pose is inside this obstacle")));
             }
         }
         obstacles.push(built);
@@ -744,199 +980,200 @@ fn resolve(
             return Err(fail("scene.jitter.scale", format!("must be below 1, got {}", j.scale)));
         }
     }
-    let field = match &scene.field {
-        None => None,
-        Some(f) => {
-            let s = f.shapes;
-            let spec = FieldSpec {
-                count: f.count,
-                region: (point(f.region[0]), point(f.region[1])),
-                shapes: ShapeMix {
-                    circle: s.circle,
-                    rectangle: s.rectangle,
-                    convex: s.convex,
-                    l_shape: s.l_shape,
-                    u_shape: s.u_shape,
-                },
-                size: (f.size[0], f.size[1]),
-                rotate: f.rotate,
-                keep_out: vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)],
-                min_gap: f.min_gap,
-                max_attempts: f.max_attempts,
-            };
-            spec.validate().map_err(|e| fail("scene.field", e.to_string()))?;
-            if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
-                return Err(fail(
-                    "scene.field.keep_out",
-                    format!("must be finite and non-negative, got {}", f.keep_out),
-                ));
-            }
-            Some(spec)
-        }
-    };
-    let cells = cells(&file, fail)?;
-    let experiment =
-        Experiment { path: path.to_path_buf(), source: String::new(), file, cells, obstacles, start, goal, field };
-    if experiment.episode_count() > MAX_EPISODES {
-        return Err(fail(
-            "seeds",
-            format!("{} episodes requested, above the limit of {MAX_EPISODES}", experiment.episode_count()),
-        ));
-    }
-    Ok(experiment)
+    Ok(obstacles)
 }
 
-fn kind_name(k: PlannerKind) -> &'static str {
-    match k {
-        PlannerKind::Online => "online",
-        PlannerKind::Fixed => "fixed",
-        PlannerKind::Known => "known",
+fn field(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Option<FieldSpec>, ExperimentError> {
+    let Some(f) = &scene.field else { return Ok(None) };
+    if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
+        return Err(fail("scene.field.keep_out", format!("must be finite and non-negative, got {}", f.keep_out)));
+    }
+    let s = f.shapes;
+    let spec = FieldSpec {
+        count: f.count,
+        region: (point(f.region[0]), point(f.region[1])),
+        shapes: ShapeMix {
+            circle: s.circle,
+            rectangle: s.rectangle,
+            convex: s.convex,
+            l_shape: s.l_shape,
+            u_shape: s.u_shape,
+        },
+        size: (f.size[0], f.size[1]),
+        rotate: f.rotate,
+        keep_out: vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)],
+        min_gap: f.min_gap,
+        max_attempts: f.max_attempts,
+    };
+    spec.validate().map_err(|e| fail("scene.field", e.to_string()))?;
+    Ok(Some(spec))
+}
+
+/// The cell every sweep starts from: the file's base values.
+fn base_cell(file: &ExperimentFile) -> Cell {
+    let (v, s) = (file.vehicle, file.sensor);
+    let planners = file
+        .planners
+        .iter()
+        .map(|p| {
+            let estimator = match p.kind {
+                PlannerKind::Fixed => EstimatorConfig { fit: p.fit, ..EstimatorConfig::fixed(p.r1) },
+                _ => EstimatorConfig { r1: p.r1, growth: p.growth, r_max: p.r_max, fit: p.fit },
+            };
+            let online = OnlineConfig {
+                estimator,
+                safe_distance: p.safe_distance,
+                track_timeout: p.track_timeout,
+                clearance: p.clearance,
+                memory: p.memory,
+                track_gate: p.track_gate,
+            };
+            ResolvedPlanner { name: planner_name(p), kind: p.kind, online, clearance: p.clearance }
+        })
+        .collect();
+    Cell {
+        sweep: "base".into(),
+        set: Vec::new(),
+        vehicle: Vehicle { speed: v.speed, turn_radius: v.turn_radius, body_radius: v.body_radius },
+        sensor: SensorConfig {
+            range: s.range,
+            rays: s.rays,
+            field_of_view: s.field_of_view,
+            noise_std: s.noise,
+            dropout: s.dropout,
+        },
+        sensor_rate: s.rate,
+        max_time: file.max_time,
+        planners,
     }
 }
 
 /// Expands the sweeps into cells and validates each.
-fn cells(file: &ExperimentFile, fail: &dyn Fn(&str, String) -> ConfigError) -> Result<Vec<Cell>, ConfigError> {
-    let sweeps = if file.sweep.is_empty() {
-        vec![SweepFile { name: "base".into(), ..SweepFile::default() }]
-    } else {
-        file.sweep.clone()
-    };
+fn cells(file: &ExperimentFile, fail: &Fail<'_>) -> Result<Vec<Cell>, ExperimentError> {
+    let base = base_cell(file);
+    let default_sweep = [SweepFile { name: "base".into(), ..SweepFile::default() }];
+    let sweeps = if file.sweep.is_empty() { &default_sweep[..] } else { &file.sweep[..] };
     let mut out = Vec::new();
     for (si, sweep) in sweeps.iter().enumerate() {
-        let at = |key: &str| format!("sweep[{si}].{key}");
-        // (key, values) of every key the sweep sets, in a fixed order.
-        let mut axes: Vec<(&'static str, Vec<String>)> = Vec::new();
-        let num = |v: &Option<OneOrMany<f64>>| v.as_ref().map(|x| x.values().iter().map(|f| f.to_string()).collect());
-        let text = |v: &Option<OneOrMany<String>>| v.as_ref().map(OneOrMany::values);
-        let keyed: [(&'static str, Option<Vec<String>>); 16] = [
-            ("speed", num(&sweep.speed)),
-            ("turn_radius", num(&sweep.turn_radius)),
-            ("body_radius", num(&sweep.body_radius)),
-            ("sensor_range", num(&sweep.sensor_range)),
-            ("sensor_rate", num(&sweep.sensor_rate)),
-            ("noise", num(&sweep.noise)),
-            ("dropout", num(&sweep.dropout)),
-            ("safe_distance", num(&sweep.safe_distance)),
-            ("r1", num(&sweep.r1)),
-            ("growth", num(&sweep.growth)),
-            ("r_max", num(&sweep.r_max)),
-            ("clearance", num(&sweep.clearance)),
-            ("track_timeout", num(&sweep.track_timeout)),
-            ("max_time", num(&sweep.max_time)),
-            ("fit", text(&sweep.fit)),
-            ("memory", text(&sweep.memory)),
-        ];
-        for (key, values) in keyed {
-            if let Some(values) = values {
-                if values.is_empty() {
-                    return Err(fail(&at(key), "the sweep list is empty".into()));
-                }
-                axes.push((key, values));
-            }
+        if let Some(key) = sweep.unknown.first() {
+            let e = key.parse::<SweepKey>().expect_err("an unknown key");
+            return Err(fail(&format!("sweep[{si}].{key}"), format!("{e} (or name)")));
+        }
+        let axes: Vec<(SweepKey, &[SweepValue])> = sweep.values.iter().map(|(k, v)| (*k, &v[..])).collect();
+        if let Some((key, _)) = axes.iter().find(|(_, v)| v.is_empty()) {
+            return Err(fail(&format!("sweep[{si}].{key}"), "the sweep list is empty".into()));
         }
         let total: usize =
             axes.iter().map(|(_, v)| v.len()).try_fold(1usize, |a, n| a.checked_mul(n)).unwrap_or(usize::MAX);
         if total.saturating_add(out.len()) > MAX_CELLS {
-            return Err(fail(&at("name"), format!("{total} cells requested, above the limit of {MAX_CELLS}")));
+            return Err(fail(
+                &format!("sweep[{si}].name"),
+                format!("{total} cells requested, above the limit of {MAX_CELLS}"),
+            ));
         }
         for index in 0..total {
-            let mut rest = index;
-            let mut set = BTreeMap::new();
             // Last axis varies fastest.
-            let mut chosen = vec![String::new(); axes.len()];
+            let mut rest = index;
+            let mut chosen = vec![0usize; axes.len()];
             for (a, (_, values)) in axes.iter().enumerate().rev() {
-                chosen[a] = values[rest % values.len()].clone();
+                chosen[a] = rest % values.len();
                 rest /= values.len();
             }
-            for ((key, _), v) in axes.iter().zip(&chosen) {
-                set.insert(key.to_string(), v.clone());
+            let mut cell = Cell { sweep: sweep.name.clone(), ..base.clone() };
+            for ((key, values), &j) in axes.iter().zip(&chosen) {
+                key.apply(&values[j], &mut cell);
+                cell.set.push((*key, values[j]));
             }
-            out.push(cell(file, &sweep.name, set, &at, fail)?);
+            validate_cell(
+                &cell,
+                |key| format!("sweep[{si}].{key}[{}]", chosen[axes.iter().position(|(k, _)| *k == key).unwrap_or(0)]),
+                fail,
+            )?;
+            out.push(cell);
         }
     }
     Ok(out)
 }
 
-fn cell(
-    file: &ExperimentFile,
-    sweep: &str,
-    set: BTreeMap<String, String>,
-    at: &dyn Fn(&str) -> String,
-    fail: &dyn Fn(&str, String) -> ConfigError,
-) -> Result<Cell, ConfigError> {
-    let get = |key: &str, base: f64| -> f64 { set.get(key).and_then(|v| v.parse().ok()).unwrap_or(base) };
-    let field_of = |key: &str, base_field: &str| if set.contains_key(key) { at(key) } else { base_field.to_string() };
-    let v = file.vehicle;
-    let vehicle = Vehicle {
-        speed: get("speed", v.speed),
-        turn_radius: get("turn_radius", v.turn_radius),
-        body_radius: get("body_radius", v.body_radius),
-    };
-    let s = file.sensor;
-    let sensor = SensorConfig {
-        range: get("sensor_range", s.range),
-        rays: s.rays,
-        field_of_view: s.field_of_view,
-        noise_std: get("noise", s.noise),
-        dropout: get("dropout", s.dropout),
-    };
-    let sensor_rate = get("sensor_rate", s.rate);
-    let max_time = set.get("max_time").and_then(|v| v.parse().ok()).or(file.max_time);
-    let mut planners = Vec::with_capacity(file.planners.len());
-    for (i, p) in file.planners.iter().enumerate() {
-        let fit = set.get("fit").map_or(p.fit.as_str(), String::as_str);
-        let memory = set.get("memory").map_or(p.memory.as_str(), String::as_str);
-        let fit = parse_fit(fit).ok_or_else(|| fail(&field_of("fit", "fit"), format!("unknown fit {fit:?}")))?;
-        let memory = parse_memory(memory)
-            .ok_or_else(|| fail(&field_of("memory", "memory"), format!("unknown memory {memory:?}")))?;
-        let r1 = get("r1", p.r1);
-        let estimator = match p.kind {
-            PlannerKind::Fixed => EstimatorConfig { fit, ..EstimatorConfig::fixed(r1) },
-            _ => EstimatorConfig { r1, growth: get("growth", p.growth), r_max: get("r_max", p.r_max), fit },
-        };
-        let online = OnlineConfig {
-            estimator,
-            safe_distance: get("safe_distance", p.safe_distance),
-            track_timeout: get("track_timeout", p.track_timeout),
-            clearance: get("clearance", p.clearance),
-            memory,
-            track_gate: p.track_gate,
-        };
-        let resolved = ResolvedPlanner {
-            name: p.name.clone().unwrap_or_else(|| kind_name(p.kind).into()),
-            kind: p.kind,
-            online,
-            clearance: online.clearance,
-        };
-        let flight = FlightConfig { vehicle, sensor, sensor_rate, planner: resolved.choice(), max_time };
-        flight.validate().map_err(|e| {
-            let key = config_key(&e);
-            fail(&field_of(key, &base_field(key, i)), e.to_string())
+/// Validates every planner's flight configuration of `cell`; an error points at the
+/// swept value that set the bad field (`swept(key)`), else at its base value.
+fn validate_cell(cell: &Cell, swept: impl Fn(SweepKey) -> String, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    for p in 0..cell.planners.len() {
+        cell.flight(p).validate().map_err(|e| {
+            let field = e.field();
+            let at = match SweepKey::for_field(field).filter(|k| cell.value(*k).is_some()) {
+                Some(key) => swept(key),
+                None => base_path(field, p),
+            };
+            fail(&at, e.to_string())
         })?;
-        planners.push(resolved);
     }
-    Ok(Cell { sweep: sweep.to_string(), set, vehicle, sensor, sensor_rate, max_time, planners })
+    Ok(())
 }
 
-/// The key a planner config error is about.
-fn config_key(e: &planner::ConfigError) -> &'static str {
-    match e {
-        planner::ConfigError::OutOfRange { field, .. } => field,
-        planner::ConfigError::Inconsistent { rule } if rule.contains("safe_distance") => "safe_distance",
-        planner::ConfigError::Inconsistent { rule } if rule.contains("r_max") => "r_max",
-        planner::ConfigError::Sensor(_) => "sensor",
-        _ => "planners",
+/// Resolves figure `i`: its cells, planners and axes, all checked before any episode
+/// runs.
+fn plot(
+    file: &ExperimentFile,
+    cells: &[Cell],
+    i: usize,
+    p: &PlotFile,
+    fail: &Fail<'_>,
+) -> Result<PlotSpec, ExperimentError> {
+    let at = |key: &str| format!("plots[{i}].{key}");
+    if p.file.is_empty() || p.file.contains(['/', '\\']) || p.file.starts_with('.') || !p.file.ends_with(".png") {
+        return Err(fail(&at("file"), format!("must be a plain file name ending in .png, got {:?}", p.file)));
     }
-}
-
-/// Where a key lives in the base tables.
-fn base_field(key: &str, planner: usize) -> String {
-    match key {
-        "speed" | "turn_radius" | "body_radius" => format!("vehicle.{key}"),
-        "sensor_range" => "sensor.range".into(),
-        "sensor_rate" => "sensor.rate".into(),
-        "sensor" => "sensor".into(),
-        "max_time" => "max_time".into(),
-        _ => format!("planners[{planner}].{key}"),
+    let names: Vec<String> = file.planners.iter().map(planner_name).collect();
+    let planners = match &p.planners {
+        None => (0..names.len()).collect(),
+        Some(wanted) => wanted
+            .iter()
+            .map(|w| {
+                names.iter().position(|n| n == w).ok_or_else(|| {
+                    fail(&at("planners"), format!("no planner named {w:?} (have: {})", names.join(", ")))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    if let Some(sweep) = &p.sweep
+        && !cells.iter().any(|c| c.sweep == *sweep)
+    {
+        let sweeps: Vec<&str> = file.sweep.iter().map(|s| s.name.as_str()).collect();
+        return Err(fail(&at("sweep"), format!("no sweep named {sweep:?} (have: {})", sweeps.join(", "))));
     }
+    let in_sweep = |c: &Cell| p.sweep.as_ref().is_none_or(|s| *s == c.sweep);
+    for key in p.fix.keys() {
+        if key.info().kind != ValueKind::Number
+            || !cells.iter().filter(|c| in_sweep(c)).any(|c| c.value(*key).is_some())
+        {
+            return Err(fail(&at("fix"), format!("{key} is not a swept number in the cells this figure shows")));
+        }
+    }
+    let shown: Vec<usize> = (0..cells.len())
+        .filter(|&c| {
+            in_sweep(&cells[c])
+                && p.fix.iter().all(|(k, v)| {
+                    cells[c].value(*k).and_then(|x| x.number()).is_some_and(|x| x.to_bits() == v.to_bits())
+                })
+        })
+        .collect();
+    if shown.is_empty() {
+        return Err(fail(&at("fix"), "no cell has these values".into()));
+    }
+    let kind = match p.kind {
+        PlotKind::Paths => PlotSpecKind::Paths { known: p.known, estimates: p.estimates },
+        PlotKind::Trend => {
+            let x = p.x.unwrap_or(SweepKey::TurnRadius);
+            let swept = |key: SweepKey| shown.iter().any(|&c| cells[c].value(key).is_some());
+            if x.info().kind != ValueKind::Number || !swept(x) {
+                return Err(fail(&at("x"), format!("{x} is not a swept number in the cells this figure shows")));
+            }
+            if let Some(s) = p.series.filter(|s| !swept(*s)) {
+                return Err(fail(&at("series"), format!("{s} is not swept in the cells this figure shows")));
+            }
+            PlotSpecKind::Trend { x, y: p.y.unwrap_or(Metric::FlownLength), series: p.series }
+        }
+    };
+    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind })
 }

@@ -10,15 +10,17 @@ use clap::{Parser, Subcommand};
 use geometry::Segment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use runner::config::Experiment;
-use runner::sweep::{self, COLUMNS, Totals};
-use runner::{output, report, resume, scene};
+use runner::record::{EpisodeRecord, TimingRecord};
+use runner::report::RunInfo;
+use runner::sweep::{self, EpisodeId, Totals, Writers};
+use runner::{output, replay, report, resume, scene};
 
 #[derive(Parser, Debug)]
 #[command(
     name = "runner",
     version,
     about = "Batch experiments for Dubins-path obstacle avoidance: seeded, parallel, reproducible.",
-    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
+    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
@@ -50,31 +52,51 @@ enum Command {
         /// A scene or experiment file (its unjittered scene and first cell).
         scene: PathBuf,
     },
-    /// Re-runs every experiment under a folder and compares each episode with the
-    /// committed results: outcome and replan counts exactly, flown and known-map
-    /// lengths within 1e-9 relative. Prints a table of what moved and exits 1.
+    /// Re-runs every experiment under a folder and compares its deterministic outputs
+    /// with the committed results (episodes.csv and summary.csv, numbers within 1e-9
+    /// relative). Prints a table of what moved and exits 1.
     Check {
         /// Where the experiment files are.
         #[arg(long, default_value = "experiments")]
         experiments: PathBuf,
-        /// Where the committed results are (`<results>/<name>/episodes.csv`).
+        /// Where the committed results are (`<results>/<name>/`).
         #[arg(long, default_value = "results")]
         results: PathBuf,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Flies one episode on a scene and prints its metrics.
-    Fly {
-        /// A scene or experiment file (its unjittered scene, first cell).
-        scene: PathBuf,
-        /// The planner to fly, by name (default: the first).
-        #[arg(long)]
-        planner: Option<String>,
-        /// Draw the flight into this PNG.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
+    /// Flies one episode and prints one `column=value` line per episodes.csv column.
+    /// With --cell or --seed: that episode of the experiment (its scene variant),
+    /// exactly as the sweep flew it; without: the scene as written, first cell.
+    Fly(FlyArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct FlyArgs {
+    /// The experiment file.
+    experiment: PathBuf,
+    /// The cell (index, as in episodes.csv; default 0).
+    #[arg(long)]
+    cell: Option<usize>,
+    /// The planner, by name (default: the first).
+    #[arg(long)]
+    planner: Option<String>,
+    /// The scene seed (default: the first).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Draw the episode into this PNG.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write one row per tick into this CSV.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Animate the episode into this GIF.
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// Seconds of flight between animation frames.
+    #[arg(long, default_value_t = 0.25)]
+    frame_dt: f64,
 }
 
 /// A failure and its exit code.
@@ -95,7 +117,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Some(Command::Plan { scene }) => plan(scene),
-        Some(Command::Fly { scene, planner, plot }) => fly(scene, planner.as_deref(), plot.as_deref()),
+        Some(Command::Fly(args)) => fly(args),
         Some(Command::Check { experiments, results, threads }) => check(experiments, results, *threads),
         None => run(&cli),
     };
@@ -127,16 +149,17 @@ fn plan(path: &Path) -> Result<(), Failure> {
             }
             Segment::Arc(a) => {
                 let (p, q) = (a.start(), a.end());
+                let c = a.circle;
                 println!(
                     "arc from=({},{}) to=({},{}) center=({},{}) radius={} turn={} sweep={} length={}",
                     p.x,
                     p.y,
                     q.x,
                     q.y,
-                    a.circle.center.x,
-                    a.circle.center.y,
-                    a.circle.radius,
-                    a.circle.turn.letter(),
+                    c.center.x,
+                    c.center.y,
+                    c.radius,
+                    c.turn.letter(),
                     a.sweep,
                     a.length()
                 );
@@ -146,56 +169,66 @@ fn plan(path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-fn fly(path: &Path, planner: Option<&str>, plot: Option<&Path>) -> Result<(), Failure> {
-    let experiment = load(path)?;
-    let seed = experiment.file.seeds.start;
-    let world = scene::world(&experiment, seed, false).map_err(bad_input)?;
-    let cell = &experiment.cells[0];
-    let p = match planner {
+/// The episode `runner fly` names, and whether it is the experiment's jittered one.
+fn chosen_episode(experiment: &Experiment, args: &FlyArgs) -> Result<(EpisodeId, bool), Failure> {
+    let file = args.experiment.display();
+    let cell = args.cell.unwrap_or(0);
+    if cell >= experiment.cells.len() {
+        let n = experiment.cells.len();
+        return Err(bad_input(anyhow::anyhow!("{file}: --cell {cell}: the experiment has cells 0..={}", n - 1)));
+    }
+    let planner = match &args.planner {
         None => 0,
-        Some(name) => cell.planners.iter().position(|p| p.name == name).ok_or_else(|| {
-            let names: Vec<&str> = cell.planners.iter().map(|p| p.name.as_str()).collect();
-            bad_input(anyhow::anyhow!("{}: no planner named {name:?} (have: {})", path.display(), names.join(", ")))
+        Some(name) => experiment.planner_index(name).ok_or_else(|| {
+            let names = experiment.planner_names().join(", ");
+            bad_input(anyhow::anyhow!("{file}: no planner named {name:?} (have: {names})"))
         })?,
     };
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(scene::mix(&[
-        experiment.file.seed,
-        0,
-        p as u64,
-        seed,
-    ]));
-    let log = planner::fly(&world, experiment.start, experiment.goal, cell.flight(p), &mut rng).map_err(bad_input)?;
-    let m = log.metrics;
-    println!("planner={}", cell.planners[p].name);
-    println!("outcome={}", log.outcome.name());
-    println!("flown_length={}", m.flown_length);
-    let known = sweep::known_path(&world, experiment.start, experiment.goal, cell);
-    if let Some(k) = &known {
-        println!("known_length={}", k.length());
+    let seeds = experiment.file.seeds;
+    let seed = args.seed.unwrap_or(seeds.start);
+    if !(seeds.start..seeds.start + seeds.count).contains(&seed) {
+        let last = seeds.start + seeds.count - 1;
+        return Err(bad_input(anyhow::anyhow!(
+            "{file}: --seed {seed}: the experiment has seeds {}..={last}",
+            seeds.start
+        )));
     }
-    println!("replans={}", m.replans);
-    println!("infeasible_replans={}", m.infeasible_replans);
-    println!("detections={}", m.detections);
-    println!("min_clearance={}", m.min_clearance);
-    println!("flight_time={}", m.flight_time);
-    println!("compute_us={:.0}", m.compute_us);
-    if let Some(file) = plot {
-        let flight = runner::plot::Flight {
-            label: cell.planners[p].name.clone(),
-            path: log.flown_path(experiment.start.heading),
-            estimates: log.estimates().collect(),
-            colour: 0,
-            note: match log.outcome {
-                planner::Outcome::Success => "",
-                planner::Outcome::Collision => ", collision",
-                planner::Outcome::Timeout => ", timeout",
-            },
-        };
-        let title = format!("{}: one flight", experiment.file.name);
-        runner::plot::paths(file, &title, &world, experiment.start, experiment.goal, &[flight], known.as_ref())
-            .map_err(run_failed)?;
+    let id = sweep::episodes(experiment)
+        .find(|e| e.cell == cell && e.planner == planner && e.seed == seed)
+        .expect("every cell, planner and seed in range is an episode");
+    Ok((id, args.cell.is_some() || args.seed.is_some()))
+}
+
+fn fly(args: &FlyArgs) -> Result<(), Failure> {
+    let experiment = load(&args.experiment)?;
+    if !(args.frame_dt.is_finite() && args.frame_dt > 0.0) {
+        return Err(bad_input(anyhow::anyhow!("--frame-dt must be positive, got {}", args.frame_dt)));
+    }
+    let (id, jittered) = chosen_episode(&experiment, args)?;
+    let frame_dt = args.gif.as_ref().map(|_| args.frame_dt);
+    let r = replay::replay(&experiment, id, jittered, frame_dt).map_err(bad_input)?;
+    for (column, value) in r.episode.record.fields() {
+        println!("{column}={value}");
+    }
+    if let Some(file) = &args.trace {
+        replay::write_trace(file, &r).map_err(run_failed)?;
+    }
+    if let Some(file) = &args.plot {
+        replay::write_plot(file, &experiment, &r).map_err(run_failed)?;
+    }
+    if let Some(file) = &args.gif {
+        replay::write_gif(file, &experiment, &r, args.frame_dt).map_err(run_failed)?;
     }
     Ok(())
+}
+
+fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Failure> {
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err(bad_input(anyhow::anyhow!("--threads must be at least 1")));
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(run_failed)?;
+    Ok((pool, threads))
 }
 
 fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(), Failure> {
@@ -209,13 +242,12 @@ fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(
     if files.is_empty() {
         return Err(bad_input(anyhow::anyhow!("no experiment files in {}", experiments.display())));
     }
-    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(run_failed)?;
+    let (pool, _) = pool(threads)?;
     let mut all = Vec::new();
     let clock = Instant::now();
     for file in &files {
         let experiment = load(file)?;
-        let committed = results.join(&experiment.file.name).join("episodes.csv");
+        let committed = results.join(&experiment.file.name);
         let moved = pool.install(|| runner::check::compare(&experiment, &committed)).map_err(run_failed)?;
         eprintln!(
             "check {}: {} episodes, {}",
@@ -241,9 +273,8 @@ fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(
     )))
 }
 
-fn run(cli: &Cli) -> Result<(), Failure> {
-    let path = cli.experiment.as_ref().expect("clap requires the experiment");
-    let experiment = load(path)?;
+/// The output folder, created and probed for writing.
+fn output_dir(cli: &Cli, experiment: &Experiment) -> Result<PathBuf, Failure> {
     let dir = cli.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&experiment.file.name));
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("output folder {} cannot be created", dir.display()))
@@ -253,14 +284,11 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         .with_context(|| format!("output folder {} cannot be written", dir.display()))
         .map_err(bad_input)?;
     let _ = std::fs::remove_file(&probe);
+    Ok(dir)
+}
 
-    let threads = cli.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err(bad_input(anyhow::anyhow!("--threads must be at least 1")));
-    }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(run_failed)?;
-    let total = experiment.episode_count();
-    let bar = ProgressBar::new(total);
+fn progress_bar(cli: &Cli, experiment: &Experiment) -> ProgressBar {
+    let bar = ProgressBar::new(experiment.episode_count());
     if cli.no_progress || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
@@ -270,55 +298,122 @@ fn run(cli: &Cli) -> Result<(), Failure> {
             .progress_chars("=> "),
     );
     bar.set_message(experiment.file.name.clone());
+    bar
+}
 
+/// The partial output files of a run and where they go when it finishes.
+struct Partials {
+    episodes: PathBuf,
+    timing: PathBuf,
+    meta: PathBuf,
+}
+
+/// A partial file opened for appending, cut to `keep` bytes.
+fn reopen(file: &Path, keep: u64) -> Result<std::fs::File, Failure> {
+    use std::io::{Seek, SeekFrom};
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(file)
+        .and_then(|f| f.set_len(keep).map(|()| f))
+        .with_context(|| format!("cannot reopen {}", file.display()))
+        .map_err(run_failed)?;
+    f.seek(SeekFrom::End(0)).map_err(run_failed)?;
+    Ok(f)
+}
+
+/// Opens the partial files (fresh, or kept from an interrupted run): the totals so
+/// far, the episodes done, and the two files positioned for appending.
+fn open_partials(
+    cli: &Cli,
+    experiment: &Experiment,
+    p: &Partials,
+) -> Result<(Totals, u64, [std::fs::File; 2]), Failure> {
+    if cli.resume {
+        let resumed = resume::read(experiment, &p.episodes, &p.timing).map_err(bad_input)?;
+        let files = [reopen(&p.episodes, resumed.valid_bytes)?, reopen(&p.timing, resumed.timing_bytes)?];
+        eprintln!(
+            "{}: resuming after {} of {} episodes",
+            experiment.file.name,
+            resumed.done,
+            experiment.episode_count()
+        );
+        return Ok((resumed.totals, resumed.done, files));
+    }
+    std::fs::write(&p.meta, resume::fingerprint(&experiment.source))
+        .with_context(|| format!("cannot write {}", p.meta.display()))
+        .map_err(bad_input)?;
+    let create =
+        |f: &Path| std::fs::File::create(f).with_context(|| format!("cannot write {}", f.display())).map_err(bad_input);
+    Ok((Totals::new(experiment), 0, [create(&p.episodes)?, create(&p.timing)?]))
+}
+
+fn writer(file: std::fs::File, with_header: bool) -> csv::Writer<std::io::BufWriter<std::fs::File>> {
+    csv::WriterBuilder::new().has_headers(with_header).from_writer(std::io::BufWriter::new(file))
+}
+
+fn run(cli: &Cli) -> Result<(), Failure> {
+    let path = cli.experiment.as_ref().expect("clap requires the experiment");
+    let experiment = load(path)?;
+    let dir = output_dir(cli, &experiment)?;
+    let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.
-    scene::world(&experiment, experiment.file.seeds.start, true).map_err(|e| {
-        bad_input(anyhow::anyhow!("{}: scene seed {}: {e}", path.display(), experiment.file.seeds.start))
-    })?;
-
+    let first = experiment.file.seeds.start;
+    scene::world(&experiment, first, true)
+        .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
+    let bar = progress_bar(cli, &experiment);
+    let (csv_file, timing_file) = (dir.join("episodes.csv"), dir.join("timing.csv"));
+    let episodes = output::temporary(&csv_file);
+    let partials = Partials { meta: resume::meta_file(&episodes), timing: output::temporary(&timing_file), episodes };
     let clock = Instant::now();
-    let csv_file = dir.join("episodes.csv");
-    let tmp = output::temporary(&csv_file);
-    let meta = resume::meta_file(&tmp);
-    let (mut totals, done, file, has_header) = if cli.resume {
-        let resumed = resume::read(&experiment, &experiment.source, &tmp).map_err(bad_input)?;
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(&tmp)
-            .and_then(|f| f.set_len(resumed.valid_bytes).map(|()| f))
-            .with_context(|| format!("cannot reopen {}", tmp.display()))
-            .map_err(run_failed)?;
-        eprintln!("{}: resuming after {} of {} episodes", experiment.file.name, resumed.done, total);
-        (resumed.totals, resumed.done, file, resumed.valid_bytes > 0)
-    } else {
-        std::fs::write(&meta, resume::fingerprint(&experiment.source))
-            .with_context(|| format!("cannot write {}", meta.display()))
-            .map_err(bad_input)?;
-        let file = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot write {}", tmp.display()))
-            .map_err(bad_input)?;
-        (Totals::new(&experiment), 0, file, false)
-    };
+    let (mut totals, done, [episodes_out, timing_out]) = open_partials(cli, &experiment, &partials)?;
     bar.inc(done);
     {
-        use std::io::{Seek, SeekFrom};
-        let mut file = file;
-        file.seek(SeekFrom::End(0)).map_err(run_failed)?;
-        let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        if !has_header {
-            writer.write_record(COLUMNS).map_err(run_failed)?;
+        // A header only into a file that has none yet (a resumed one keeps its own).
+        let mut episodes = writer(episodes_out, done == 0 && !has_content(&partials.episodes));
+        let mut timing = writer(timing_out, done == 0 && !has_content(&partials.timing));
+        let out = Writers { episodes: &mut episodes, timing: &mut timing };
+        pool.install(|| sweep::run(&experiment, done, out, &mut totals, &|n| bar.inc(n))).map_err(run_failed)?;
+        if totals.episodes == 0 {
+            return Err(run_failed(anyhow::anyhow!("no episodes were run")));
         }
-        pool.install(|| sweep::run(&experiment, done, &mut writer, &mut totals, &|n| bar.inc(n)))
-            .map_err(run_failed)?;
-        writer.flush().map_err(run_failed)?;
+        episodes.flush().map_err(run_failed)?;
+        timing.flush().map_err(run_failed)?;
     }
-    output::commit(&tmp, &csv_file).map_err(run_failed)?;
-    let _ = std::fs::remove_file(&meta);
+    debug_assert_eq!(EpisodeRecord::columns().len(), 21);
+    debug_assert_eq!(TimingRecord::columns().len(), 5);
+    output::commit(&partials.episodes, &csv_file).map_err(run_failed)?;
+    output::commit(&partials.timing, &timing_file).map_err(run_failed)?;
+    let _ = std::fs::remove_file(&partials.meta);
     bar.finish_and_clear();
     let wall = clock.elapsed().as_secs_f64();
-    report::summary(&experiment, &totals, &dir.join("summary.csv")).map_err(run_failed)?;
-    report::manifest(&experiment, &totals, threads, wall, &dir.join("manifest.json")).map_err(run_failed)?;
-    let figures = pool.install(|| report::figures(&experiment, &totals, &dir)).map_err(run_failed)?;
+    finish(
+        &experiment,
+        &totals,
+        &dir,
+        RunInfo { wall_time_s: wall, episodes_flown: totals.episodes - done, resumed: done, threads },
+        &pool,
+    )
+}
+
+/// Whether a partial file already holds bytes (a resumed run cut before its header).
+fn has_content(file: &Path) -> bool {
+    std::fs::metadata(file).is_ok_and(|m| m.len() > 0)
+}
+
+/// Writes the summary, the manifest, `run.json` and the figures, and reports.
+fn finish(
+    experiment: &Experiment,
+    totals: &Totals,
+    dir: &Path,
+    run: RunInfo,
+    pool: &rayon::ThreadPool,
+) -> Result<(), Failure> {
+    report::summary(experiment, totals, &dir.join("summary.csv")).map_err(run_failed)?;
+    report::manifest(experiment, totals, &dir.join("manifest.json")).map_err(run_failed)?;
+    report::run_json(experiment, &run, &dir.join("run.json")).map_err(run_failed)?;
+    let figures = pool.install(|| report::figures(experiment, totals, dir)).map_err(run_failed)?;
     eprintln!(
         "{}: {} episodes, {} successes, {} collisions, {} timeouts in {:.2} s ({:.0} episodes/s, {} threads) -> {}{}",
         experiment.file.name,
@@ -326,9 +421,9 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         totals.successes,
         totals.collisions,
         totals.timeouts,
-        wall,
-        (totals.episodes - done) as f64 / wall.max(1e-9),
-        threads,
+        run.wall_time_s,
+        run.episodes_flown as f64 / run.wall_time_s.max(1e-9),
+        run.threads,
         dir.display(),
         if figures.is_empty() { String::new() } else { format!(" (figures: {})", figures.join(", ")) }
     );

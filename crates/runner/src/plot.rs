@@ -1,12 +1,13 @@
-//! The figures: flown paths over the scene (equal aspect, metres), and trends of a
-//! metric against a swept parameter (mean with 95% CI bars). Text is drawn with the
-//! bundled DejaVu Sans through ab_glyph: no system font library.
+//! The figures: flown paths over the scene (equal aspect, metres), trends of a metric
+//! against a swept parameter (mean with 95% CI bars), and an episode's animation.
+//! Text is drawn with the bundled DejaVu Sans through ab_glyph: no system font library.
 
 use std::path::Path as FsPath;
 use std::sync::Once;
 
 use geometry::{Circle, DVec2, Path, Pose};
 use plotters::coord::CoordTranslate;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use sensor::{Footprint, World};
@@ -34,24 +35,71 @@ pub const PALETTE: [RGBColor; 7] = [
 
 /// The known-map path's colour: the paper's red.
 const KNOWN: RGBColor = RGBColor(200, 30, 30);
+/// True obstacles' fill.
+const OBSTACLE: RGBColor = RGBColor(150, 150, 150);
+/// Points per drawn circle.
+const CIRCLE_POINTS: usize = 96;
+/// Spacing of the points a drawn path is sampled at, metres.
+const PATH_STEP: f64 = 0.25;
+
+/// The scene a paths figure is drawn on.
+pub struct SceneDrawing<'a> {
+    /// Title.
+    pub title: String,
+    /// The true obstacles.
+    pub world: &'a World,
+    /// Start pose (an arrow).
+    pub start: Pose,
+    /// Goal pose (an arrow).
+    pub goal: Pose,
+    /// The known-map path, drawn in red.
+    pub known: Option<&'a Path>,
+}
 
 /// One flown episode for a paths figure.
-pub struct Flight<'a> {
+pub struct FlightDrawing {
     /// Legend label.
     pub label: String,
     /// The flown path.
     pub path: Path,
-    /// Estimate circles made on the way.
-    pub estimates: Vec<Circle>,
     /// Colour index into [`PALETTE`].
     pub colour: usize,
     /// Outcome marker text ("" for success).
-    pub note: &'a str,
+    pub note: String,
+    /// Estimate circles made on the way (dashed).
+    pub estimates: Vec<Circle>,
+    /// Number the estimates in order.
+    pub numbered: bool,
+    /// The paths planned at each replan (thin).
+    pub plans: Vec<Path>,
+    /// Detected points (dots).
+    pub detections: Vec<DVec2>,
+    /// Where the flight collided (a cross).
+    pub collision: Option<DVec2>,
+}
+
+impl FlightDrawing {
+    /// A flight with only its path.
+    pub fn new(label: String, path: Path, colour: usize) -> FlightDrawing {
+        FlightDrawing {
+            label,
+            path,
+            colour,
+            note: String::new(),
+            estimates: Vec::new(),
+            numbered: false,
+            plans: Vec::new(),
+            detections: Vec::new(),
+            collision: None,
+        }
+    }
 }
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("drawing failed: {e}")
 }
+
+type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The legend box, the same on every figure.
 fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
@@ -81,7 +129,17 @@ fn circle_points(c: &Circle, n: usize) -> Vec<(f64, f64)> {
 }
 
 fn path_points(path: &Path) -> Vec<(f64, f64)> {
-    path.sample(0.25).map(|p| (p.position.x, p.position.y)).collect()
+    path.sample(PATH_STEP).map(|p| (p.position.x, p.position.y)).collect()
+}
+
+/// A tick label: no `-0`, at most four decimals, no trailing zeros.
+fn tick(v: f64) -> String {
+    if v.abs() < 1e-9 {
+        return "0".into();
+    }
+    let text = format!("{v:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    text.to_string()
 }
 
 /// Axis ranges with equal scale for a plot area of `w` x `h` pixels.
@@ -97,161 +155,379 @@ fn equal_aspect(lo: DVec2, hi: DVec2, w: f64, h: f64) -> (DVec2, DVec2) {
     (lo, hi)
 }
 
-/// Draws flown paths over the scene into `file` (PNG).
-///
-/// # Errors
-/// A drawing or file error.
-pub fn paths(
-    file: &FsPath,
-    title: &str,
-    world: &World,
-    start: Pose,
-    goal: Pose,
-    flights: &[Flight<'_>],
-    known: Option<&Path>,
-) -> anyhow::Result<()> {
-    register_font();
-    // Data bounds: obstacles, poses, paths.
-    let mut lo = start.position.min(goal.position);
-    let mut hi = start.position.max(goal.position);
-    for o in world.obstacles() {
+/// The bounds of everything on a scene figure.
+fn bounds<'p>(scene: &SceneDrawing<'p>, paths: impl Iterator<Item = &'p Path>) -> (DVec2, DVec2) {
+    let mut lo = scene.start.position.min(scene.goal.position);
+    let mut hi = scene.start.position.max(scene.goal.position);
+    for o in scene.world.obstacles() {
         let (a, b) = o.aabb();
         lo = lo.min(a);
         hi = hi.max(b);
     }
-    for path in flights.iter().map(|f| &f.path).chain(known) {
+    for path in paths.chain(scene.known) {
         for (x, y) in path_points(path) {
             lo = lo.min(DVec2::new(x, y));
             hi = hi.max(DVec2::new(x, y));
         }
     }
-    let width = 1400u32;
+    (lo, hi)
+}
+
+/// Pixel size and data ranges of a scene figure `width` wide with `legend_rows`
+/// rows of legend in a band above the data (so that it covers no path).
+struct Layout {
+    size: (u32, u32),
+    lo: DVec2,
+    hi: DVec2,
+}
+
+fn layout(lo: DVec2, hi: DVec2, width: u32, legend_rows: usize) -> Layout {
     let (margin, x_area, y_area, caption) = (20u32, 60u32, 80u32, 50u32);
     let plot_w = f64::from(width - 2 * margin - y_area);
     let aspect = ((hi.y - lo.y) / (hi.x - lo.x).max(1e-9)).clamp(0.3, 1.2);
     let plot_h = (plot_w * aspect).round();
-    // A band above the data for the legend, so it covers no path: one row per entry.
-    let rows = 2 + flights.len() + usize::from(known.is_some());
-    let band = (24 * rows + 24) as f64;
+    let band = if legend_rows == 0 { 0.0 } else { (24 * legend_rows + 24) as f64 };
     let height = (plot_h + band) as u32 + 2 * margin + x_area + caption;
     let (lo, mut hi) = equal_aspect(lo, hi, plot_w, plot_h);
     hi.y += band * (hi.x - lo.x) / plot_w;
+    Layout { size: (width, height), lo, hi }
+}
 
+fn scene_chart<'a, 'b>(
+    root: &DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    l: &Layout,
+) -> anyhow::Result<Chart<'a, 'b>>
+where
+    'b: 'a,
+{
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 30))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(l.lo.x..l.hi.x, l.lo.y..l.hi.y)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 22))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// True obstacles, filled; the first one labelled.
+fn draw_obstacles<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, world: &World, labelled: bool) -> anyhow::Result<()> {
+    for (i, o) in world.obstacles().iter().enumerate() {
+        let pts: Vec<(f64, f64)> = match o.footprint() {
+            Footprint::Circle(c) => circle_points(c, CIRCLE_POINTS),
+            Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
+        };
+        let series = chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.mix(0.7).filled()))).map_err(err)?;
+        if i == 0 && labelled {
+            series
+                .label("obstacle (true)")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], OBSTACLE.filled()));
+        }
+    }
+    Ok(())
+}
+
+/// Estimates dashed in `colour`, numbered if asked; the first labelled if `label`.
+fn draw_estimates<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    estimates: &[Circle],
+    colour: RGBColor,
+    numbered: bool,
+    label: bool,
+) -> anyhow::Result<()> {
+    for (i, c) in estimates.iter().enumerate() {
+        let style = ShapeStyle { color: colour.mix(0.55), filled: false, stroke_width: 1 };
+        let series =
+            chart.draw_series(DashedLineSeries::new(circle_points(c, CIRCLE_POINTS), 6, 5, style)).map_err(err)?;
+        if i == 0 && label {
+            series.label("estimated circles (dashed)").legend(move |(x, y)| {
+                let grey = ShapeStyle { color: RGBColor(90, 90, 90).to_rgba(), filled: false, stroke_width: 2 };
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (6, 0)], grey)
+                    + PathElement::new(vec![(10, 0), (16, 0)], grey)
+            });
+        }
+        if numbered {
+            let at = (
+                c.center.x + c.radius * std::f64::consts::FRAC_1_SQRT_2,
+                c.center.y + c.radius * std::f64::consts::FRAC_1_SQRT_2,
+            );
+            let font = ("sans-serif", 16).into_font().color(&colour.mix(0.9));
+            chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), at, font))).map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+/// Start and goal as arrows.
+fn draw_poses<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, scene: &SceneDrawing<'_>, span: f64) -> anyhow::Result<()> {
+    for (pose, name) in [(scene.start, "start"), (scene.goal, "goal")] {
+        let len = span * 0.04;
+        let d = pose.direction();
+        let tip = pose.position + len * d;
+        let left = tip - 0.35 * len * d + 0.2 * len * d.perp();
+        let right = tip - 0.35 * len * d - 0.2 * len * d.perp();
+        let style = ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 3 };
+        let shaft = [(pose.position.x, pose.position.y), (tip.x, tip.y)];
+        let head = [(left.x, left.y), (tip.x, tip.y), (right.x, right.y)];
+        chart
+            .draw_series([PathElement::new(shaft.to_vec(), style), PathElement::new(head.to_vec(), style)])
+            .map_err(err)?;
+        let font = ("sans-serif", 20).into_font().color(&BLACK);
+        let at = (pose.position.x, pose.position.y - span * 0.02);
+        chart.draw_series(std::iter::once(Text::new(name.to_string(), at, font))).map_err(err)?;
+    }
+    Ok(())
+}
+
+fn draw_known<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, known: &Path) -> anyhow::Result<()> {
+    let style = ShapeStyle { color: KNOWN.to_rgba(), filled: false, stroke_width: 3 };
+    chart
+        .draw_series(LineSeries::new(path_points(known), style))
+        .map_err(err)?
+        .label(format!("known-map optimum ({:.1} m)", known.length()))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    Ok(())
+}
+
+/// A flight's own layers: planned paths (thin), detections (dots), the flown path
+/// (labelled) and the collision point (a cross).
+fn draw_flight<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, f: &FlightDrawing, span: f64) -> anyhow::Result<()> {
+    let colour = PALETTE[f.colour % PALETTE.len()];
+    let thin = ShapeStyle { color: colour.mix(0.45), filled: false, stroke_width: 1 };
+    for (i, plan) in f.plans.iter().enumerate() {
+        let series = chart.draw_series(LineSeries::new(path_points(plan), thin)).map_err(err)?;
+        if i == 0 {
+            series
+                .label("planned at each replan (thin)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], thin));
+        }
+    }
+    if !f.detections.is_empty() {
+        let dot = RGBColor(20, 20, 20);
+        chart
+            .draw_series(f.detections.iter().map(|p| plotters::element::Circle::new((p.x, p.y), 3, dot.filled())))
+            .map_err(err)?
+            .label("detections")
+            .legend(move |(x, y)| plotters::element::Circle::new((x + 10, y), 3, dot.filled()));
+    }
+    let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 3 };
+    let label = format!("{} ({:.1} m{})", f.label, f.path.length(), f.note);
+    chart
+        .draw_series(LineSeries::new(path_points(&f.path), style))
+        .map_err(err)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    if let Some(p) = f.collision {
+        let red = ShapeStyle { color: RGBColor(220, 0, 0).to_rgba(), filled: false, stroke_width: 4 };
+        let d = span * 0.012;
+        chart
+            .draw_series([
+                PathElement::new(vec![(p.x - d, p.y - d), (p.x + d, p.y + d)], red),
+                PathElement::new(vec![(p.x - d, p.y + d), (p.x + d, p.y - d)], red),
+            ])
+            .map_err(err)?
+            .label("collision")
+            .legend(move |(x, y)| PathElement::new(vec![(x + 4, y - 6), (x + 16, y + 6)], red));
+    }
+    Ok(())
+}
+
+/// Draws flown paths over the scene into `file` (PNG).
+///
+/// # Errors
+/// A drawing or file error.
+pub fn paths(file: &FsPath, scene: &SceneDrawing<'_>, flights: &[FlightDrawing]) -> anyhow::Result<()> {
+    register_font();
+    let (lo, hi) = bounds(scene, flights.iter().map(|f| &f.path));
+    let extra: usize = flights
+        .iter()
+        .map(|f| {
+            usize::from(!f.plans.is_empty())
+                + usize::from(!f.detections.is_empty())
+                + usize::from(f.collision.is_some())
+        })
+        .sum();
+    let rows = 2 + flights.len() + usize::from(scene.known.is_some()) + extra;
+    let l = layout(lo, hi, 1400, rows);
     let tmp = crate::output::temporary(file);
     {
-        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
+        let root = BitMapBackend::new(&tmp, l.size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 30))
-            .margin(margin)
-            .x_label_area_size(x_area)
-            .y_label_area_size(y_area)
-            .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(("sans-serif", 18))
-            .axis_desc_style(("sans-serif", 22))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
-        // True obstacles, filled.
-        let fill = RGBColor(150, 150, 150);
-        let mut first = true;
-        for o in world.obstacles() {
-            let pts: Vec<(f64, f64)> = match o.footprint() {
-                Footprint::Circle(c) => circle_points(c, 96),
-                Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
-            };
-            let series = chart.draw_series(std::iter::once(Polygon::new(pts, fill.mix(0.7).filled()))).map_err(err)?;
-            if first {
-                series
-                    .label("obstacle (true)")
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.filled()));
-                first = false;
-            }
-        }
-        // Estimates, dashed, in their flight's colour.
-        let mut estimates_labelled = false;
+        let mut chart = scene_chart(&root, &scene.title, &l)?;
+        draw_obstacles(&mut chart, scene.world, true)?;
+        let mut labelled = false;
         for f in flights {
-            let colour = PALETTE[f.colour % PALETTE.len()];
-            for c in &f.estimates {
-                let style = ShapeStyle { color: colour.mix(0.55), filled: false, stroke_width: 1 };
-                let series =
-                    chart.draw_series(DashedLineSeries::new(circle_points(c, 96), 6, 5, style)).map_err(err)?;
-                if !estimates_labelled {
-                    series.label("estimated circles (dashed)").legend(move |(x, y)| {
-                        let grey = ShapeStyle { color: RGBColor(90, 90, 90).to_rgba(), filled: false, stroke_width: 2 };
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (6, 0)], grey)
-                            + PathElement::new(vec![(10, 0), (16, 0)], grey)
-                    });
-                    estimates_labelled = true;
-                }
-            }
+            draw_estimates(&mut chart, &f.estimates, PALETTE[f.colour % PALETTE.len()], f.numbered, !labelled)?;
+            labelled |= !f.estimates.is_empty();
         }
-        if let Some(k) = known {
-            let style = ShapeStyle { color: KNOWN.to_rgba(), filled: false, stroke_width: 3 };
-            chart
-                .draw_series(LineSeries::new(path_points(k), style))
-                .map_err(err)?
-                .label(format!("known-map optimum ({:.1} m)", k.length()))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        if let Some(k) = scene.known {
+            draw_known(&mut chart, k)?;
         }
+        let span = (l.hi - l.lo).max_element();
         for f in flights {
-            let colour = PALETTE[f.colour % PALETTE.len()];
-            let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 3 };
-            let label = format!("{} ({:.1} m{})", f.label, f.path.length(), f.note);
-            chart
-                .draw_series(LineSeries::new(path_points(&f.path), style))
-                .map_err(err)?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            draw_flight(&mut chart, f, span)?;
         }
-        // Start and goal as arrows.
-        let span = (hi - lo).max_element();
-        for (pose, name) in [(start, "start"), (goal, "goal")] {
-            let len = span * 0.04;
-            let d = pose.direction();
-            let tip = pose.position + len * d;
-            let left = tip - 0.35 * len * d + 0.2 * len * d.perp();
-            let right = tip - 0.35 * len * d - 0.2 * len * d.perp();
-            let style = ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 3 };
-            let shaft = [(pose.position.x, pose.position.y), (tip.x, tip.y)];
-            let head = [(left.x, left.y), (tip.x, tip.y), (right.x, right.y)];
-            chart
-                .draw_series([PathElement::new(shaft.to_vec(), style), PathElement::new(head.to_vec(), style)])
-                .map_err(err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    name.to_string(),
-                    (pose.position.x, pose.position.y - span * 0.02),
-                    ("sans-serif", 20).into_font().color(&BLACK),
-                )))
-                .map_err(err)?;
-        }
+        draw_poses(&mut chart, scene, span)?;
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
 }
 
+/// One frame of an episode's animation.
+pub struct Frame {
+    /// Flight time, seconds.
+    pub time: f64,
+    /// The vehicle's pose.
+    pub pose: Pose,
+    /// The sensor rays of the tick, as (from, to) with whether each hit.
+    pub rays: Vec<(DVec2, DVec2, bool)>,
+}
+
+/// An episode to animate: the scene, the whole flight and what appeared when.
+pub struct Animation<'a> {
+    /// The scene (its title heads every frame).
+    pub scene: SceneDrawing<'a>,
+    /// The flown path.
+    pub flown: &'a Path,
+    /// Speed, m/s (the path flown by time t is its first `speed * t` metres).
+    pub speed: f64,
+    /// Detections, with their times.
+    pub detections: &'a [(f64, DVec2)],
+    /// Estimates, with the times they were made.
+    pub estimates: &'a [(f64, Circle)],
+    /// Planned paths, with the times they were made.
+    pub plans: &'a [(f64, Path)],
+    /// The frames.
+    pub frames: &'a [Frame],
+    /// Milliseconds between frames.
+    pub frame_ms: u32,
+}
+
+/// Draws an episode's animation into `file` (GIF): vehicle, rays, detections and
+/// estimates as they appear, the current plan; the last frame held for two seconds.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn animation(file: &FsPath, a: &Animation<'_>) -> anyhow::Result<()> {
+    register_font();
+    let (lo, hi) = bounds(&a.scene, std::iter::once(a.flown).chain(a.plans.iter().map(|(_, p)| p)));
+    let l = layout(lo, hi, 900, 0);
+    let span = (l.hi - l.lo).max_element();
+    let flown = path_points(a.flown);
+    let tmp = crate::output::temporary(file);
+    {
+        let root = BitMapBackend::gif(&tmp, l.size, a.frame_ms).map_err(err)?.into_drawing_area();
+        for (i, frame) in a.frames.iter().enumerate() {
+            let last = i + 1 == a.frames.len();
+            // The last frame is held: drawn again for two seconds' worth of frames.
+            let copies = if last { (2000 / a.frame_ms.max(1)).max(1) } else { 1 };
+            for _ in 0..copies {
+                root.fill(&WHITE).map_err(err)?;
+                let title = format!("{}: t = {:.2} s", a.scene.title, frame.time);
+                let mut chart = scene_chart(&root, &title, &l)?;
+                draw_frame(&mut chart, a, frame, &flown, span)?;
+                root.present().map_err(err)?;
+            }
+        }
+    }
+    crate::output::commit(&tmp, file)
+}
+
+fn draw_frame<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    a: &Animation<'_>,
+    frame: &Frame,
+    flown: &[(f64, f64)],
+    span: f64,
+) -> anyhow::Result<()> {
+    let t = frame.time;
+    draw_obstacles(chart, a.scene.world, false)?;
+    let colour = PALETTE[0];
+    let estimates: Vec<Circle> = a.estimates.iter().filter(|(at, _)| *at <= t).map(|(_, c)| *c).collect();
+    draw_estimates(chart, &estimates, colour, true, false)?;
+    if let Some((_, plan)) = a.plans.iter().rev().find(|(at, _)| *at <= t) {
+        let thin = ShapeStyle { color: colour.mix(0.5), filled: false, stroke_width: 1 };
+        chart.draw_series(LineSeries::new(path_points(plan), thin)).map_err(err)?;
+    }
+    let n = ((a.speed * t / PATH_STEP).floor() as usize + 1).min(flown.len());
+    let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 3 };
+    chart.draw_series(LineSeries::new(flown[..n].iter().copied(), style)).map_err(err)?;
+    let dot = RGBColor(20, 20, 20);
+    chart
+        .draw_series(
+            a.detections
+                .iter()
+                .filter(|(at, _)| *at <= t)
+                .map(|(_, p)| plotters::element::Circle::new((p.x, p.y), 3, dot.filled())),
+        )
+        .map_err(err)?;
+    for (from, to, hit) in &frame.rays {
+        let c = if *hit { RGBColor(213, 94, 0) } else { RGBColor(120, 120, 120) };
+        let ray = ShapeStyle { color: c.mix(0.8), filled: false, stroke_width: 1 };
+        chart.draw_series(std::iter::once(PathElement::new(vec![(from.x, from.y), (to.x, to.y)], ray))).map_err(err)?;
+    }
+    // The vehicle: a triangle along its heading.
+    let (p, d) = (frame.pose.position, frame.pose.direction());
+    let len = span * 0.02;
+    let tip = p + len * d;
+    let back = p - 0.5 * len * d;
+    let corners = [tip, back + 0.5 * len * d.perp(), back - 0.5 * len * d.perp()].map(|v| (v.x, v.y));
+    chart.draw_series(std::iter::once(Polygon::new(corners.to_vec(), BLACK.filled()))).map_err(err)?;
+    draw_poses(chart, &a.scene, span)?;
+    Ok(())
+}
+
 /// One series of a trend plot: `(x, value, low, high)` points, the interval drawn as a
 /// bar.
-pub struct Trend {
+pub struct Series {
     /// Legend label.
     pub label: String,
     /// Points, sorted by x.
     pub points: Vec<(f64, f64, f64, f64)>,
 }
 
+/// A trend figure's texts.
+pub struct TrendDrawing {
+    /// Title.
+    pub title: String,
+    /// The x axis label (with unit).
+    pub x_label: String,
+    /// The y axis label (with unit and interval).
+    pub y_label: String,
+    /// The largest value the metric can take (1 for a rate): the axis stops just
+    /// above it.
+    pub y_max: Option<f64>,
+}
+
+/// A data range with a margin, never below zero when the data are not (every swept
+/// key and every metric is non-negative).
+fn padded(lo: f64, hi: f64, fraction: f64, least: f64) -> (f64, f64) {
+    let pad = ((hi - lo) * fraction).max(least);
+    let low = if lo >= 0.0 { (lo - pad).max(0.0) } else { lo - pad };
+    (low, hi + pad)
+}
+
 /// Draws a metric against a parameter, mean with 95% CI bars, into `file` (PNG).
+/// Series that share x values are offset slightly in x so that their bars do not
+/// cover each other.
 ///
 /// # Errors
 /// A drawing or file error.
-pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &[Trend]) -> anyhow::Result<()> {
+pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow::Result<()> {
     register_font();
     let finite = series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -264,32 +540,43 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
-    let (xp, yp) = (((x1 - x0) * 0.08).max(0.5), ((y1 - y0) * 0.12).max(1e-3));
+    let (xa, xb) = padded(x0, x1, 0.08, 0.05 * x1.abs().max(0.5));
+    let (ya, mut yb) = padded(y0, y1, 0.12, 0.05 * y1.abs().max(1e-3));
+    if let Some(top) = drawing.y_max {
+        yb = yb.min(top + 0.02 * (top - ya));
+    }
+    // Offsets: 1.2% of the x range between neighbouring series.
+    let step = (xb - xa) * 0.012;
+    let offset = |i: usize| if series.len() > 1 { (i as f64 - (series.len() - 1) as f64 / 2.0) * step } else { 0.0 };
     let tmp = crate::output::temporary(file);
     {
         let root = BitMapBackend::new(&tmp, (1200, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 28))
+            .caption(&drawing.title, ("sans-serif", 28))
             .margin(20)
             .x_label_area_size(60)
             .y_label_area_size(90)
-            .build_cartesian_2d((x0 - xp)..(x1 + xp), (y0 - yp)..(y1 + yp))
+            .build_cartesian_2d(xa..xb, ya..yb)
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
+            .x_desc(&drawing.x_label)
+            .y_desc(&drawing.y_label)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .label_style(("sans-serif", 18))
             .axis_desc_style(("sans-serif", 22))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
-        let dx = (x1 - x0 + 2.0 * xp) * 0.008;
+        let dx = (xb - xa) * 0.006;
         for (i, s) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
             let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
-            let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| p.1.is_finite()).map(|p| (p.0, p.1)).collect();
+            let shift = offset(i);
+            let pts: Vec<(f64, f64)> =
+                s.points.iter().filter(|p| p.1.is_finite()).map(|p| (p.0 + shift, p.1)).collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), style))
                 .map_err(err)?
@@ -299,6 +586,7 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
                 .draw_series(pts.iter().map(|&p| plotters::element::Circle::new(p, 5, colour.filled())))
                 .map_err(err)?;
             for &(x, _, lo, hi) in s.points.iter().filter(|p| p.1.is_finite() && p.2.is_finite() && p.3.is_finite()) {
+                let x = x + shift;
                 let bar = vec![
                     PathElement::new(vec![(x, lo), (x, hi)], style),
                     PathElement::new(vec![(x - dx, lo), (x + dx, lo)], style),
@@ -311,4 +599,25 @@ pub fn trend(file: &FsPath, title: &str, x_label: &str, y_label: &str, series: &
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_have_no_negative_zero_and_no_trailing_zeros() {
+        assert_eq!(tick(-0.0), "0");
+        assert_eq!(tick(-1e-12), "0");
+        assert_eq!(tick(2.5), "2.5");
+        assert_eq!(tick(10.0), "10");
+        assert_eq!(tick(0.12345), "0.1235");
+    }
+
+    #[test]
+    fn ranges_stay_non_negative_for_non_negative_data() {
+        let (lo, hi) = padded(0.0, 0.5, 0.08, 0.025);
+        assert!(lo >= 0.0 && hi > 0.5);
+        assert!(padded(0.0, 1.0, 0.12, 0.05).0.abs() < 1e-15);
+    }
 }

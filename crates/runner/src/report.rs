@@ -1,67 +1,35 @@
-//! Everything written after the episodes: `summary.csv`, `manifest.json`, figures.
+//! Everything written after the episodes: `summary.csv`, `manifest.json` (both
+//! deterministic), `run.json` (what differs from run to run) and the figures.
 
 use std::path::Path;
 
 use anyhow::Context;
-use planner::Outcome;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use planner::{Named, Outcome};
 
-use crate::config::{Cell, Experiment, PlotFile, PlotKind};
-use crate::plot::{self, Flight, Trend};
-use crate::scene::{mix, world};
+use crate::config::{Cell, Experiment, PlotSpec, PlotSpecKind};
+use crate::keys::{Metric, SweepKey, SweepValue};
+use crate::plot::{self, FlightDrawing, SceneDrawing, Series, TrendDrawing};
+use crate::record::Num;
+use crate::scene::world;
 use crate::stats::Running;
-use crate::sweep::{Totals, known_path, num};
-
-/// The metrics `summary.csv` reports, each as mean, std and 95% CI.
-pub const SUMMARY_METRICS: [&str; 6] =
-    ["flown_length", "length_ratio", "path_deviation", "replans", "min_clearance", "fitted_estimates"];
-
-/// The swept keys' names: (key, legend name, axis title, unit).
-const KEYS: [(&str, &str, &str, &str); 9] = [
-    ("turn_radius", "r", "turning radius r", "m"),
-    ("safe_distance", "D_safe", "safe distance D_safe", "m"),
-    ("sensor_range", "D_sens", "sensor range D_sens", "m"),
-    ("r1", "R1", "first estimate radius R1", "m"),
-    ("growth", "growth", "growth R2/R1", ""),
-    ("r_max", "R_max", "R_max", "m"),
-    ("clearance", "clearance", "clearance", "m"),
-    ("speed", "v", "speed v", "m/s"),
-    ("track_timeout", "T", "association window T", "s"),
-];
-
-fn names(key: &str) -> (&str, &str, &str) {
-    KEYS.iter().find(|k| k.0 == key).map_or((key, key, ""), |k| (k.1, k.2, k.3))
-}
-
-/// A short legend name for a key and its value with units.
-pub fn label(key: &str, value: &str) -> String {
-    let (name, _, unit) = names(key);
-    if unit.is_empty() { format!("{name} = {value}") } else { format!("{name} = {value} {unit}") }
-}
-
-/// The axis title of a key: its name in the paper's notation and its unit.
-pub fn axis_label(key: &str) -> String {
-    let (_, title, unit) = names(key);
-    if unit.is_empty() { title.to_string() } else { format!("{title} ({unit})") }
-}
+use crate::sweep::{EpisodeId, Totals, episode_rng, known_path};
 
 /// The legend of a cell among `cells`: the keys whose values differ between them.
 pub fn cell_label(cell: &Cell, cells: &[&Cell]) -> String {
     let varying: Vec<String> = cell
         .set
         .iter()
-        .filter(|(k, v)| cells.iter().any(|c| c.set.get(*k) != Some(*v)))
-        .map(|(k, v)| label(k, v))
+        .filter(|(k, v)| cells.iter().any(|c| !c.value(*k).is_some_and(|x| x.same(v))))
+        .map(|(k, v)| k.legend(v))
         .collect();
     if varying.is_empty() { cell.sweep.clone() } else { varying.join(", ") }
 }
 
-/// Writes `summary.csv`: one row per cell and planner.
+/// The `summary.csv` bytes: one row per cell and planner.
 ///
 /// # Errors
-/// An I/O error.
-pub fn summary(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow::Result<()> {
+/// A CSV error.
+pub fn summary_csv(experiment: &Experiment, totals: &Totals) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = [
         "experiment",
@@ -78,37 +46,105 @@ pub fn summary(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow:
     ]
     .map(String::from)
     .to_vec();
-    for m in SUMMARY_METRICS {
+    for m in Metric::SUMMARY {
         for s in ["mean", "std", "ci95"] {
             header.push(format!("{m}_{s}"));
         }
     }
     w.write_record(&header)?;
     for (c, cell) in experiment.cells.iter().enumerate() {
+        // The parameters by key name, so that the column reads the same whatever
+        // order the sweep gives its keys in.
+        let mut set: Vec<(&str, String)> = cell.set.iter().map(|(k, v)| (k.name(), v.to_string())).collect();
+        set.sort();
+        let parameters = set.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";");
         for (p, planner) in cell.planners.iter().enumerate() {
             let g = &totals.groups[c][p];
-            let online = planner.kind != crate::config::PlannerKind::Known;
             let mut row = vec![
                 experiment.file.name.clone(),
                 c.to_string(),
                 cell.sweep.clone(),
-                cell.set.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";"),
+                parameters.clone(),
                 planner.name.clone(),
-                num(cell.vehicle.turn_radius),
-                if online { num(planner.online.safe_distance) } else { String::new() },
+                Num(cell.vehicle.turn_radius).to_string(),
+                Num(if planner.is_online() { planner.online.safe_distance } else { f64::NAN }).to_string(),
                 g.count.to_string(),
                 g.successes.to_string(),
-                num(g.success_rate()),
+                Num(g.success_rate()).to_string(),
                 g.collisions.to_string(),
             ];
-            for m in SUMMARY_METRICS {
+            for m in Metric::SUMMARY {
                 let r = g.metric(m).copied().unwrap_or_default();
-                row.extend([num(r.mean()), num(r.std()), num(r.ci95())]);
+                row.extend([r.mean(), r.std(), r.ci95()].map(|x| Num(x).to_string()));
             }
             w.write_record(&row)?;
         }
     }
-    crate::output::write(file, &w.into_inner().context("summary buffer")?)
+    w.into_inner().context("summary buffer")
+}
+
+/// Writes `summary.csv`.
+///
+/// # Errors
+/// An I/O error.
+pub fn summary(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow::Result<()> {
+    crate::output::write(file, &summary_csv(experiment, totals)?)
+}
+
+fn cell_json(cell: &Cell) -> serde_json::Value {
+    let set: serde_json::Map<String, serde_json::Value> =
+        cell.set.iter().map(|(k, v)| (k.name().to_string(), serde_json::json!(v))).collect();
+    let planners: Vec<serde_json::Value> = cell
+        .planners
+        .iter()
+        .map(|p| serde_json::json!({ "name": p.name, "kind": p.kind, "clearance": p.clearance }))
+        .collect();
+    serde_json::json!({
+        "sweep": cell.sweep,
+        "set": set,
+        "sensor_rate": cell.sensor_rate,
+        "max_time": cell.max_time,
+        "planners": planners,
+    })
+}
+
+/// Writes `manifest.json`: the resolved configuration, the cells, the seeds, the
+/// outcome counts and the runner version. Deterministic: a rerun writes the same
+/// bytes (timing, threads, host and revision are in `run.json`).
+///
+/// # Errors
+/// An I/O error.
+pub fn manifest(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow::Result<()> {
+    let source = experiment.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let value = serde_json::json!({
+        "experiment": experiment.file.name,
+        "source": source,
+        "version": env!("CARGO_PKG_VERSION"),
+        "seed": experiment.file.seed,
+        "seeds": { "start": experiment.file.seeds.start, "count": experiment.file.seeds.count },
+        "episodes": totals.episodes,
+        "successes": totals.successes,
+        "collisions": totals.collisions,
+        "timeouts": totals.timeouts,
+        "config": experiment.file,
+        "cells": experiment.cells.iter().map(cell_json).collect::<Vec<_>>(),
+    });
+    let mut text = serde_json::to_string_pretty(&value)?;
+    text.push('\n');
+    crate::output::write(file, text.as_bytes())
+}
+
+/// What one run did, for `run.json`.
+#[derive(Debug, Clone)]
+pub struct RunInfo {
+    /// Wall time of the episodes, seconds.
+    pub wall_time_s: f64,
+    /// Episodes this run flew (less than the total after `--resume`).
+    pub episodes_flown: u64,
+    /// Episodes kept from an interrupted run.
+    pub resumed: u64,
+    /// Worker threads.
+    pub threads: usize,
 }
 
 /// The git revision of the checkout holding `dir`, if git knows it.
@@ -117,48 +153,29 @@ fn git_revision(dir: &Path) -> Option<String> {
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// Writes `manifest.json`: the resolved configuration, version, revision, timing.
+fn host() -> Option<String> {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname").ok().or_else(|| std::env::var("HOSTNAME").ok())?;
+    Some(name.trim().to_string()).filter(|n| !n.is_empty())
+}
+
+/// Writes `run.json`: wall time, episodes per second, threads, host, git revision.
 ///
 /// # Errors
 /// An I/O error.
-pub fn manifest(
-    experiment: &Experiment,
-    totals: &Totals,
-    threads: usize,
-    wall: f64,
-    file: &Path,
-) -> anyhow::Result<()> {
+pub fn run_json(experiment: &Experiment, run: &RunInfo, file: &Path) -> anyhow::Result<()> {
     let dir = experiment.path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let value = serde_json::json!({
         "experiment": experiment.file.name,
-        "source": experiment.path.display().to_string(),
-        "version": env!("CARGO_PKG_VERSION"),
+        "wall_time_s": run.wall_time_s,
+        "episodes_flown": run.episodes_flown,
+        "episodes_resumed": run.resumed,
+        "episodes_per_s": if run.wall_time_s > 0.0 { run.episodes_flown as f64 / run.wall_time_s } else { 0.0 },
+        "threads": run.threads,
+        "host": host(),
         "git_revision": git_revision(dir),
-        "seed": experiment.file.seed,
-        "seeds": { "start": experiment.file.seeds.start, "count": experiment.file.seeds.count },
-        "threads": threads,
-        "episodes": totals.episodes,
-        "successes": totals.successes,
-        "collisions": totals.collisions,
-        "timeouts": totals.timeouts,
-        "wall_time_s": wall,
-        "episodes_per_s": if wall > 0.0 { totals.episodes as f64 / wall } else { 0.0 },
-        "config": experiment.file,
-        "cells": experiment.cells,
+        "shards": serde_json::Value::Null,
     });
     crate::output::write(file, serde_json::to_string_pretty(&value)?.as_bytes())
-}
-
-/// The cells a plot shows.
-fn plot_cells<'a>(experiment: &'a Experiment, spec: &'a PlotFile) -> impl Iterator<Item = (usize, &'a Cell)> + 'a {
-    experiment.cells.iter().enumerate().filter(move |(_, c)| {
-        spec.sweep.as_ref().is_none_or(|s| *s == c.sweep)
-            && spec.fix.iter().all(|(k, v)| c.set.get(k).and_then(|x| x.parse::<f64>().ok()) == Some(*v))
-    })
-}
-
-fn planner_shown(spec: &PlotFile, name: &str) -> bool {
-    spec.planners.as_ref().is_none_or(|ps| ps.iter().any(|p| p == name))
 }
 
 /// A success rate and its 95% Wilson score interval (sensible at 0 and 1, where the
@@ -181,136 +198,169 @@ pub fn wilson(successes: u64, count: u64) -> (f64, f64, f64) {
 /// A scene that cannot be built, a drawing or a file error.
 pub fn figures(experiment: &Experiment, totals: &Totals, dir: &Path) -> anyhow::Result<Vec<String>> {
     let mut written = Vec::new();
-    for spec in &experiment.file.plots {
+    for spec in &experiment.plots {
         let file = dir.join(&spec.file);
         match spec.kind {
-            PlotKind::Paths => paths_figure(experiment, spec, &file)?,
-            PlotKind::Trend => trend_figure(experiment, totals, spec, &file)?,
+            PlotSpecKind::Paths { known, estimates } => paths_figure(experiment, spec, known, estimates, &file)?,
+            PlotSpecKind::Trend { x, y, series } => trend_figure(experiment, totals, spec, (x, y, series), &file)?,
         }
         written.push(spec.file.clone());
     }
     Ok(written)
 }
 
-fn paths_figure(experiment: &Experiment, spec: &PlotFile, file: &Path) -> anyhow::Result<()> {
-    let seed = experiment.file.seeds.start;
-    let scene = world(experiment, seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (start, goal) = (experiment.start, experiment.goal);
-    let mut flights = Vec::new();
-    let mut known = None;
-    let cells: Vec<(usize, &Cell)> = plot_cells(experiment, spec).collect();
-    let shown: Vec<&Cell> = cells.iter().map(|(_, c)| *c).collect();
-    let planners_shown: usize =
-        cells.first().map_or(0, |(_, c)| c.planners.iter().filter(|p| planner_shown(spec, &p.name)).count());
-    for (colour, (c, cell)) in cells.iter().enumerate() {
-        if spec.known && known.is_none() {
-            known = known_path(&scene, start, goal, cell);
-        }
-        for (p, planner) in cell.planners.iter().enumerate().filter(|(_, p)| planner_shown(spec, &p.name)) {
-            let mut rng = ChaCha8Rng::seed_from_u64(mix(&[experiment.file.seed, *c as u64, p as u64, seed]));
-            let log =
-                planner::fly(&scene, start, goal, cell.flight(p), &mut rng).map_err(|e| anyhow::anyhow!("{e}"))?;
-            let mut label = if cells.len() > 1 { cell_label(cell, &shown) } else { String::new() };
-            if planners_shown > 1 || label.is_empty() {
-                label = if label.is_empty() { planner.name.clone() } else { format!("{}, {label}", planner.name) };
-            }
-            let note = match log.outcome {
-                Outcome::Success => "",
-                Outcome::Collision => ", collision",
-                Outcome::Timeout => ", timeout",
-            };
-            let index = if cells.len() > 1 { colour } else { p };
-            flights.push(Flight {
-                label,
-                path: log.flown_path(start.heading),
-                estimates: if spec.estimates { log.estimates().collect() } else { Vec::new() },
-                colour: index,
-                note,
-            });
-        }
+fn outcome_note(outcome: Outcome) -> &'static str {
+    match outcome {
+        Outcome::Success => "",
+        Outcome::Collision => ", collision",
+        Outcome::Timeout => ", timeout",
     }
-    let title = if spec.title.is_empty() { experiment.file.name.clone() } else { spec.title.clone() };
-    plot::paths(file, &title, &scene, start, goal, &flights, known.as_ref())
 }
 
-fn trend_figure(experiment: &Experiment, totals: &Totals, spec: &PlotFile, file: &Path) -> anyhow::Result<()> {
-    let x = spec.x.as_deref().unwrap_or("turn_radius");
-    let y = spec.y.as_deref().unwrap_or("flown_length");
-    let planners: Vec<String> =
-        experiment.cells.first().map(|c| c.planners.iter().map(|p| p.name.clone()).collect()).unwrap_or_default();
-    // One series per planner and value of the `series` key.
-    let mut groups: Vec<(usize, Option<String>)> = Vec::new();
-    for (p, _) in planners.iter().enumerate().filter(|(_, n)| planner_shown(spec, n)) {
-        match &spec.series {
-            None => groups.push((p, None)),
-            Some(key) => {
-                let mut values: Vec<String> =
-                    plot_cells(experiment, spec).filter_map(|(_, c)| c.set.get(key).cloned()).collect();
-                values.sort_by(|a, b| {
-                    a.parse::<f64>().unwrap_or(0.0).total_cmp(&b.parse::<f64>().unwrap_or(0.0)).then(a.cmp(b))
-                });
-                values.dedup();
-                groups.extend(values.into_iter().map(|v| (p, Some(v))));
+/// The label of a flight on a figure of several cells and planners.
+fn flight_label(planner: &str, cell_text: String, several_planners: bool) -> String {
+    match (cell_text.is_empty(), several_planners) {
+        (true, _) => planner.to_string(),
+        (false, true) => format!("{planner}, {cell_text}"),
+        (false, false) => cell_text,
+    }
+}
+
+fn paths_figure(
+    experiment: &Experiment,
+    spec: &PlotSpec,
+    known: bool,
+    estimates: bool,
+    file: &Path,
+) -> anyhow::Result<()> {
+    let seed = experiment.file.seeds.start;
+    let scene = world(experiment, seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
+    let mut flights = Vec::new();
+    for (colour, &c) in spec.cells.iter().enumerate() {
+        let cell = &experiment.cells[c];
+        for &p in &spec.planners {
+            let episode = EpisodeId { id: 0, cell: c, planner: p, seed };
+            let log = planner::fly(
+                &scene,
+                experiment.start,
+                experiment.goal,
+                cell.flight(p),
+                &mut episode_rng(experiment, episode),
+            )
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let cell_text = if shown.len() > 1 { cell_label(cell, &shown) } else { String::new() };
+            let mut drawing = FlightDrawing::new(
+                flight_label(&cell.planners[p].name, cell_text, spec.planners.len() > 1),
+                log.flown_path(experiment.start.heading),
+                if shown.len() > 1 { colour } else { p },
+            );
+            drawing.note = outcome_note(log.outcome).to_string();
+            if estimates {
+                drawing.estimates = log.estimates().collect();
             }
+            flights.push(drawing);
         }
     }
-    let mut series = Vec::new();
-    for (p, value) in groups {
-        // Cells with the same x (and series value) are pooled: other swept keys are
-        // averaged over.
-        let mut pooled: Vec<(f64, u64, u64, Running)> = Vec::new();
-        for (c, cell) in plot_cells(experiment, spec) {
-            if let (Some(key), Some(v)) = (&spec.series, &value)
-                && cell.set.get(key) != Some(v)
-            {
-                continue;
-            }
-            let Some(xv) = cell.set.get(x).and_then(|v| v.parse::<f64>().ok()) else { continue };
-            let g = &totals.groups[c][p];
-            let metric = if y == "success_rate" {
-                Running::default()
-            } else {
-                g.metric(y).copied().with_context(|| format!("unknown trend metric {y:?}"))?
-            };
-            // Values parsed from the same text are bit-identical.
-            match pooled.iter_mut().find(|e| e.0.to_bits() == xv.to_bits()) {
-                Some(e) => {
-                    e.1 += g.count;
-                    e.2 += g.successes;
-                    e.3 = e.3.merge(&metric);
-                }
-                None => pooled.push((xv, g.count, g.successes, metric)),
-            }
-        }
-        let mut points: Vec<(f64, f64, f64, f64)> = pooled
-            .into_iter()
-            .map(|(xv, count, successes, metric)| {
-                if y == "success_rate" {
-                    let (rate, lo, hi) = wilson(successes, count);
-                    (xv, rate, lo, hi)
-                } else {
-                    let (m, ci) = (metric.mean(), metric.ci95());
-                    (xv, m, m - ci, m + ci)
-                }
-            })
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut label = planners[p].clone();
-        if let (Some(key), Some(v)) = (&spec.series, &value) {
-            label = format!("{label}, {}", crate::report::label(key, v));
-        }
-        series.push(Trend { label, points });
-    }
-    let title = if spec.title.is_empty() { format!("{y} against {x}") } else { spec.title.clone() };
-    let y_label = match y {
-        "flown_length" => "flown length (m), successful episodes".to_string(),
-        "length_ratio" => "flown / known-map length".to_string(),
-        "replans" => "replans per episode".to_string(),
-        "min_clearance" => "minimum clearance (m)".to_string(),
-        "path_deviation" => "mean distance to known-map path (m)".to_string(),
-        "success_rate" => "success rate".to_string(),
-        other => other.to_string(),
+    let reference =
+        if known { shown.first().and_then(|c| known_path(&scene, experiment.start, experiment.goal, c)) } else { None };
+    let title = if spec.title.is_empty() { experiment.file.name.clone() } else { spec.title.clone() };
+    let drawing = SceneDrawing {
+        title,
+        world: &scene,
+        start: experiment.start,
+        goal: experiment.goal,
+        known: reference.as_ref(),
     };
-    let interval = if y == "success_rate" { "95% Wilson interval" } else { "mean ± 95% CI" };
-    plot::trend(file, &title, &axis_label(x), &format!("{y_label}, {interval}"), &series)
+    plot::paths(file, &drawing, &flights)
+}
+
+/// Cells with the same x (and series value) pooled: the other swept keys are averaged
+/// over. Returns `(x, count, successes, statistic)` sorted by x.
+fn pooled(
+    experiment: &Experiment,
+    totals: &Totals,
+    spec: &PlotSpec,
+    planner: usize,
+    (x, y): (SweepKey, Metric),
+    series: Option<(SweepKey, SweepValue)>,
+) -> Vec<(f64, u64, u64, Running)> {
+    let mut out: Vec<(f64, u64, u64, Running)> = Vec::new();
+    for &c in &spec.cells {
+        let cell = &experiment.cells[c];
+        if let Some((key, v)) = series
+            && !cell.value(key).is_some_and(|x| x.same(&v))
+        {
+            continue;
+        }
+        let Some(xv) = cell.value(x).and_then(|v| v.number()) else { continue };
+        let g = &totals.groups[c][planner];
+        let metric = g.metric(y).copied().unwrap_or_default();
+        match out.iter_mut().find(|e| e.0.to_bits() == xv.to_bits()) {
+            Some(e) => {
+                e.1 += g.count;
+                e.2 += g.successes;
+                e.3 = e.3.merge(&metric);
+            }
+            None => out.push((xv, g.count, g.successes, metric)),
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+fn trend_figure(
+    experiment: &Experiment,
+    totals: &Totals,
+    spec: &PlotSpec,
+    (x, y, series_key): (SweepKey, Metric, Option<SweepKey>),
+    file: &Path,
+) -> anyhow::Result<()> {
+    let names = experiment.planner_names();
+    // One series per planner and value of the `series` key.
+    let mut values: Vec<Option<SweepValue>> = match series_key {
+        None => vec![None],
+        Some(key) => spec.cells.iter().filter_map(|&c| experiment.cells[c].value(key)).map(Some).collect(),
+    };
+    values.sort_by(|a, b| match (a, b) {
+        (Some(a), Some(b)) => a.total_cmp(b),
+        _ => std::cmp::Ordering::Equal,
+    });
+    values.dedup_by(|a, b| matches!((a, b), (Some(a), Some(b)) if a.same(b)));
+    let mut series = Vec::new();
+    for &p in &spec.planners {
+        for value in &values {
+            let chosen = series_key.zip(*value);
+            let points = pooled(experiment, totals, spec, p, (x, y), chosen)
+                .into_iter()
+                .map(|(xv, count, successes, metric)| {
+                    if y == Metric::SuccessRate {
+                        let (rate, lo, hi) = wilson(successes, count);
+                        (xv, rate, lo, hi)
+                    } else {
+                        let (m, ci) = (metric.mean(), metric.ci95());
+                        (xv, m, m - ci, m + ci)
+                    }
+                })
+                .collect();
+            let mut label = names[p].clone();
+            if let Some((key, v)) = chosen {
+                label = format!("{label}, {}", key.legend(&v));
+            }
+            series.push(Series { label, points });
+        }
+    }
+    let title = if spec.title.is_empty() {
+        format!("{} against {}", y.info().label, x.info().title)
+    } else {
+        spec.title.clone()
+    };
+    let interval = if y == Metric::SuccessRate { "95% Wilson interval" } else { "mean ± 95% CI" };
+    let drawing = TrendDrawing {
+        title,
+        x_label: x.axis_label(),
+        y_label: format!("{}, {interval}", y.axis_label()),
+        y_max: (y == Metric::SuccessRate).then_some(1.0),
+    };
+    plot::trend(file, &drawing, &series)
 }

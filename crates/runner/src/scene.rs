@@ -10,7 +10,25 @@ use sensor::{Obstacle, SensorError, World};
 use crate::config::Experiment;
 
 /// Attempts to draw a jitter that keeps start and goal outside every obstacle.
-const JITTER_ATTEMPTS: usize = 100;
+pub const JITTER_ATTEMPTS: usize = 100;
+
+/// Why a scene variant could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// No jitter of the fixed obstacles kept start and goal outside them.
+    #[error(
+        "no jitter of the fixed obstacles in {attempts} attempts keeps the start and goal poses outside them \
+         (reduce scene.jitter or move the obstacles away from the poses)"
+    )]
+    Jitter {
+        /// Attempts made.
+        attempts: usize,
+    },
+    /// An obstacle or the random field could not be built.
+    #[error(transparent)]
+    Sensor(#[from] SensorError),
+}
 
 /// SplitMix64 of a sequence of words: independent-looking seeds from structured ones.
 pub fn mix(words: &[u64]) -> u64 {
@@ -29,7 +47,7 @@ pub fn mix(words: &[u64]) -> u64 {
 ///
 /// # Errors
 /// A field that cannot be placed, or a jitter that cannot keep start and goal free.
-pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World, SensorError> {
+pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World, SceneError> {
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let jitter = experiment.file.scene.jitter.filter(|_| jittered);
     match jitter {
@@ -53,11 +71,7 @@ pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World
                 }
             }
             if !placed {
-                return Err(SensorError::CannotPlace {
-                    index: 0,
-                    requested: experiment.obstacles.len(),
-                    attempts: JITTER_ATTEMPTS,
-                });
+                return Err(SceneError::Jitter { attempts: JITTER_ATTEMPTS });
             }
         }
     }

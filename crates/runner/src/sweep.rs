@@ -1,44 +1,20 @@
 //! Running an experiment: episodes in a fixed order with stable ids, in parallel on
-//! rayon, written in id order through one streaming writer.
+//! rayon, written in id order through one streaming writer per output file.
 
 use std::io::Write;
 
 use geometry::{Path, Pose};
-use planner::{FlightLog, Metrics, Outcome, TangentGraph, avoidance_circles, fly};
+use planner::{Flight, FlightLog, Outcome, TangentGraph, Timing, avoidance_circles, fly_observed};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sensor::World;
 
 use crate::config::{Cell, Experiment};
+use crate::keys::{METRICS, Metric, Over};
+use crate::record::{EpisodeRecord, Num, TimingRecord};
 use crate::scene::{mix, world};
 use crate::stats::Running;
-
-/// The columns of `episodes.csv`, SPEC §5's first, then ours.
-pub const COLUMNS: [&str; 22] = [
-    "experiment",
-    "cell",
-    "seed",
-    "planner",
-    "turn_radius",
-    "safe_distance",
-    "sensor_range",
-    "r1",
-    "growth",
-    "outcome",
-    "flown_length",
-    "known_length",
-    "length_ratio",
-    "replans",
-    "infeasible_replans",
-    "detections",
-    "min_clearance",
-    "flight_time",
-    "compute_us",
-    "path_deviation",
-    "sweep",
-    "fitted_estimates",
-];
 
 /// Episodes computed in parallel between two writes; bounds memory.
 pub const BATCH: usize = 512;
@@ -70,74 +46,24 @@ pub fn episodes(experiment: &Experiment) -> impl Iterator<Item = EpisodeId> + '_
         .map(|(id, (cell, planner, seed))| EpisodeId { id: id as u64, cell, planner, seed })
 }
 
-/// One finished episode, as it goes into the CSV.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    /// Which episode.
-    pub episode: EpisodeId,
-    /// Planner label.
-    pub planner: String,
-    /// How it ended.
-    pub outcome: Outcome,
-    /// The flight's metrics.
-    pub metrics: Metrics,
-    /// Metres (NaN when the known-map planner finds no path).
-    pub known_length: f64,
-    /// Metres (NaN without a known path).
-    pub path_deviation: f64,
-    /// Estimates whose core was a circle fit (circumcircle or least squares) rather
-    /// than the enclosing circle.
-    pub fitted_estimates: u32,
+/// The episode's own generator (sensor noise and dropout): from the experiment seed
+/// and the episode's cell, planner and scene seed, so that it is the same whatever
+/// order or thread the episode runs in.
+pub fn episode_rng(experiment: &Experiment, episode: EpisodeId) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(mix(&[experiment.file.seed, episode.cell as u64, episode.planner as u64, episode.seed]))
 }
 
-impl Row {
-    /// Flown over known-map length.
-    pub fn length_ratio(&self) -> f64 {
-        self.metrics.flown_length / self.known_length
-    }
-}
-
-/// Formats a number for the CSV: shortest round-trip digits, empty for NaN.
-pub fn num(x: f64) -> String {
-    if x.is_nan() {
-        String::new()
-    } else if x.is_infinite() {
-        if x > 0.0 { "inf".into() } else { "-inf".into() }
-    } else {
-        format!("{x}")
-    }
-}
-
-/// The CSV fields of a row.
-pub fn record(experiment: &Experiment, row: &Row) -> Vec<String> {
-    let cell = &experiment.cells[row.episode.cell];
-    let p = &cell.planners[row.episode.planner];
-    let online = matches!(p.kind, crate::config::PlannerKind::Online | crate::config::PlannerKind::Fixed);
-    let opt = |x: f64| if online { num(x) } else { String::new() };
-    vec![
-        experiment.file.name.clone(),
-        row.episode.cell.to_string(),
-        row.episode.seed.to_string(),
-        row.planner.clone(),
-        num(cell.vehicle.turn_radius),
-        opt(p.online.safe_distance),
-        num(cell.sensor.range),
-        opt(p.online.estimator.r1),
-        opt(p.online.estimator.growth),
-        row.outcome.name().to_string(),
-        num(row.metrics.flown_length),
-        num(row.known_length),
-        num(row.length_ratio()),
-        row.metrics.replans.to_string(),
-        row.metrics.infeasible_replans.to_string(),
-        row.metrics.detections.to_string(),
-        num(row.metrics.min_clearance),
-        num(row.metrics.flight_time),
-        format!("{:.0}", row.metrics.compute_us),
-        num(row.path_deviation),
-        cell.sweep.clone(),
-        row.fitted_estimates.to_string(),
-    ]
+/// One flown episode: its CSV rows and its log.
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// The `episodes.csv` row.
+    pub record: EpisodeRecord,
+    /// The `timing.csv` row.
+    pub timing: TimingRecord,
+    /// Everything the flight recorded.
+    pub log: FlightLog,
+    /// The known-map reference path, if one exists.
+    pub reference: Option<Path>,
 }
 
 /// The known-map reference path of a scene for a cell: true obstacles' enclosing
@@ -162,38 +88,77 @@ pub fn path_deviation(log: &FlightLog, start_heading: f64, reference: &Path) -> 
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
-/// Flies one episode.
+fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, reference: Option<&Path>) -> EpisodeRecord {
+    let cell = &experiment.cells[episode.cell];
+    let p = &cell.planners[episode.planner];
+    let online = |x: f64| Num(if p.is_online() { x } else { f64::NAN });
+    let known_length = reference.map_or(f64::NAN, Path::length);
+    let m = log.metrics;
+    EpisodeRecord {
+        experiment: experiment.file.name.clone(),
+        cell: episode.cell,
+        seed: episode.seed,
+        planner: p.name.clone(),
+        turn_radius: Num(cell.vehicle.turn_radius),
+        safe_distance: online(p.online.safe_distance),
+        sensor_range: Num(cell.sensor.range),
+        r1: online(p.online.estimator.r1),
+        growth: online(p.online.estimator.growth),
+        outcome: log.outcome,
+        flown_length: Num(m.flown_length),
+        known_length: Num(known_length),
+        length_ratio: Num(m.flown_length / known_length),
+        replans: m.replans,
+        infeasible_replans: m.infeasible_replans,
+        detections: m.detections,
+        min_clearance: Num(m.min_clearance),
+        flight_time: Num(m.flight_time),
+        path_deviation: Num(reference.map_or(f64::NAN, |r| path_deviation(log, experiment.start.heading, r))),
+        sweep: cell.sweep.clone(),
+        fitted_estimates: log.replans.iter().filter(|r| r.estimate.core_kind != planner::CoreKind::Enclosing).count()
+            as u32,
+    }
+}
+
+/// Flies `episode` of the experiment on `world` (its variant, or the scene as
+/// written), calling `observe` after every tick.
+///
+/// # Errors
+/// A flight configuration the planner refuses (the loader validated it, so this is a
+/// defect, reported rather than panicking).
+pub fn fly_episode(
+    experiment: &Experiment,
+    episode: EpisodeId,
+    world: &World,
+    observe: impl FnMut(&Flight<'_>),
+) -> Result<Episode, String> {
+    let cell = &experiment.cells[episode.cell];
+    let (start, goal) = (experiment.start, experiment.goal);
+    let mut rng = episode_rng(experiment, episode);
+    let (log, timing): (FlightLog, Timing) =
+        fly_observed(world, start, goal, cell.flight(episode.planner), &mut rng, observe).map_err(|e| e.to_string())?;
+    let reference = known_path(world, start, goal, cell);
+    let record = record(experiment, episode, &log, reference.as_ref());
+    let timing = TimingRecord {
+        cell: episode.cell,
+        planner: record.planner.clone(),
+        seed: episode.seed,
+        compute_us: timing.compute_us.round() as u64,
+        max_replan_us: timing.max_replan_us.round() as u64,
+    };
+    Ok(Episode { record, timing, log, reference })
+}
+
+/// Flies one episode of a sweep, on its jittered scene variant.
 ///
 /// # Errors
 /// A scene variant that cannot be built (an impossible field or jitter).
-pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<(Row, FlightLog), String> {
+pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<Episode, String> {
     let at = || {
         format!("episode {} (cell {}, planner {}, seed {})", episode.id, episode.cell, episode.planner, episode.seed)
     };
     let world = world(experiment, episode.seed, true).map_err(|e| format!("{}: scene: {e}", at()))?;
-    let cell = &experiment.cells[episode.cell];
-    let (start, goal) = (experiment.start, experiment.goal);
-    let mut rng = ChaCha8Rng::seed_from_u64(mix(&[
-        experiment.file.seed,
-        episode.cell as u64,
-        episode.planner as u64,
-        episode.seed,
-    ]));
-    let log = fly(&world, start, goal, cell.flight(episode.planner), &mut rng).map_err(|e| format!("{}: {e}", at()))?;
-    let reference = known_path(&world, start, goal, cell);
-    let known_length = reference.as_ref().map_or(f64::NAN, Path::length);
-    let path_deviation = reference.as_ref().map_or(f64::NAN, |r| path_deviation(&log, start.heading, r));
-    let row = Row {
-        episode,
-        planner: cell.planners[episode.planner].name.clone(),
-        outcome: log.outcome,
-        metrics: log.metrics,
-        known_length,
-        path_deviation,
-        fitted_estimates: log.replans.iter().filter(|r| r.estimate.core_kind != planner::CoreKind::Enclosing).count()
-            as u32,
-    };
-    Ok((row, log))
+    fly_episode(experiment, episode, &world, |_| {}).map_err(|e| format!("{}: {e}", at()))
 }
 
 /// Accumulated statistics of one (cell, planner).
@@ -205,49 +170,28 @@ pub struct Group {
     pub successes: u64,
     /// Collisions.
     pub collisions: u64,
-    /// Over successful episodes.
-    pub flown_length: Running,
-    /// Over successful episodes.
-    pub length_ratio: Running,
-    /// Over successful episodes.
-    pub path_deviation: Running,
-    /// Over all episodes.
-    pub replans: Running,
-    /// Over all episodes.
-    pub min_clearance: Running,
-    /// Over all episodes.
-    pub fitted_estimates: Running,
+    stats: [Running; METRICS],
 }
 
 impl Group {
-    fn add(&mut self, row: &Row) {
+    fn add(&mut self, r: &EpisodeRecord) {
         self.count += 1;
-        match row.outcome {
-            Outcome::Success => {
-                self.successes += 1;
-                self.flown_length.push(row.metrics.flown_length);
-                self.length_ratio.push(row.length_ratio());
-                self.path_deviation.push(row.path_deviation);
-            }
+        match r.outcome {
+            Outcome::Success => self.successes += 1,
             Outcome::Collision => self.collisions += 1,
             Outcome::Timeout => {}
         }
-        self.replans.push(f64::from(row.metrics.replans));
-        self.min_clearance.push(row.metrics.min_clearance);
-        self.fitted_estimates.push(f64::from(row.fitted_estimates));
+        for (i, m) in <Metric as planner::Named>::ALL.iter().enumerate() {
+            if m.info().over == Over::All || r.outcome == Outcome::Success {
+                self.stats[i].push(r.metric(*m));
+            }
+        }
     }
 
-    /// The running statistic of a metric by its CSV name.
-    pub fn metric(&self, name: &str) -> Option<&Running> {
-        Some(match name {
-            "flown_length" => &self.flown_length,
-            "length_ratio" => &self.length_ratio,
-            "path_deviation" => &self.path_deviation,
-            "replans" => &self.replans,
-            "min_clearance" => &self.min_clearance,
-            "fitted_estimates" => &self.fitted_estimates,
-            _ => return None,
-        })
+    /// The running statistic of a metric (`None` for the success rate).
+    pub fn metric(&self, m: Metric) -> Option<&Running> {
+        let i = <Metric as planner::Named>::ALL.iter().position(|x| *x == m)?;
+        (m != Metric::SuccessRate).then(|| &self.stats[i])
     }
 
     /// Success rate.
@@ -278,11 +222,11 @@ impl Totals {
         Totals { groups, ..Totals::default() }
     }
 
-    /// Counts one row.
-    pub fn add(&mut self, row: &Row) {
-        self.groups[row.episode.cell][row.episode.planner].add(row);
+    /// Counts one row of episode `episode`.
+    pub fn add(&mut self, episode: EpisodeId, record: &EpisodeRecord) {
+        self.groups[episode.cell][episode.planner].add(record);
         self.episodes += 1;
-        match row.outcome {
+        match record.outcome {
             Outcome::Success => self.successes += 1,
             Outcome::Collision => self.collisions += 1,
             Outcome::Timeout => self.timeouts += 1,
@@ -290,15 +234,23 @@ impl Totals {
     }
 }
 
+/// The two streams a run writes: `episodes.csv` and `timing.csv`.
+pub struct Writers<'a, W: Write> {
+    /// `episodes.csv`.
+    pub episodes: &'a mut csv::Writer<W>,
+    /// `timing.csv`.
+    pub timing: &'a mut csv::Writer<W>,
+}
+
 /// Runs every episode with id at least `skip` on the current rayon pool, writing rows
-/// in id order to `out` and calling `progress` once per finished episode.
+/// in id order and calling `progress` once per finished episode.
 ///
 /// # Errors
 /// The first episode that fails, or a write error.
-pub fn run(
+pub fn run<W: Write>(
     experiment: &Experiment,
     skip: u64,
-    out: &mut csv::Writer<impl Write>,
+    out: Writers<'_, W>,
     totals: &mut Totals,
     progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<()> {
@@ -307,20 +259,27 @@ pub fn run(
     while all.peek().is_some() {
         ids.clear();
         ids.extend(all.by_ref().take(BATCH));
-        let rows: Vec<Result<Row, String>> = ids
+        let done: Vec<Result<Episode, String>> = ids
             .par_iter()
             .map(|&e| {
-                let r = run_episode(experiment, e).map(|(row, _)| row);
+                let r = run_episode(experiment, e);
                 progress(1);
                 r
             })
             .collect();
-        for row in rows {
-            let row = row.map_err(|e| anyhow::anyhow!(e))?;
-            out.write_record(record(experiment, &row))?;
-            totals.add(&row);
+        let done = done.into_iter().collect::<Result<Vec<Episode>, String>>().map_err(|e| anyhow::anyhow!(e))?;
+        // Timing first, the whole batch flushed: an interrupted run then has at least
+        // as many timing rows as episode rows, and `--resume` cuts the timing file to
+        // the episodes it keeps.
+        for episode in &done {
+            out.timing.serialize(&episode.timing)?;
         }
-        out.flush()?;
+        out.timing.flush()?;
+        for (id, episode) in ids.iter().zip(&done) {
+            out.episodes.serialize(&episode.record)?;
+            totals.add(*id, &episode.record);
+        }
+        out.episodes.flush()?;
     }
     Ok(())
 }

@@ -21,7 +21,7 @@
 //! let mut rng = rand::rngs::mock::StepRng::new(0, 1);
 //! let hit = sensor.forward(&world, Pose::new(0.0, 0.0, 0.0), &mut rng).unwrap();
 //! assert!((hit.distance - 15.0).abs() < 1e-12);
-//! # Ok::<(), sensor::SensorError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 mod error;
@@ -35,5 +35,5 @@ pub use error::SensorError;
 pub use field::{FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
 pub use obstacle::{Footprint, Obstacle, ObstacleKind};
 pub use polygon::Polygon;
-pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig};
+pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig, SensorConfigError, SensorField};
 pub use world::{CONTACT_EPS, ObstacleId, RayHit, World};

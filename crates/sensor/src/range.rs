@@ -34,33 +34,62 @@ impl SensorConfig {
     /// Checks every field's range.
     ///
     /// # Errors
-    /// [`SensorError`] naming the first bad field.
-    pub fn validate(&self) -> Result<(), SensorError> {
-        positive("sensor range", self.range)?;
+    /// [`SensorConfigError`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), SensorConfigError> {
+        let at = |field: SensorField| move |error: SensorError| SensorConfigError { field, error };
+        positive("sensor range", self.range).map_err(at(SensorField::Range))?;
         if self.rays == 0 || self.rays > MAX_RAYS {
-            return Err(SensorError::OutOfRange { what: "sensor rays", range: "1..=4096", value: self.rays.into() });
+            let error = SensorError::OutOfRange { what: "sensor rays", range: "1..=4096", value: self.rays.into() };
+            return Err(at(SensorField::Rays)(error));
         }
-        finite("sensor field of view", self.field_of_view)?;
+        finite("sensor field of view", self.field_of_view).map_err(at(SensorField::FieldOfView))?;
         if !(0.0..std::f64::consts::TAU).contains(&self.field_of_view) {
-            return Err(SensorError::OutOfRange {
+            let error = SensorError::OutOfRange {
                 what: "sensor field of view",
                 range: "[0, 2π) radians",
                 value: self.field_of_view,
-            });
+            };
+            return Err(at(SensorField::FieldOfView)(error));
         }
-        finite("sensor noise", self.noise_std)?;
+        finite("sensor noise", self.noise_std).map_err(at(SensorField::Noise))?;
         if self.noise_std < 0.0 {
-            return Err(SensorError::OutOfRange {
-                what: "sensor noise",
-                range: "[0, ∞) metres",
-                value: self.noise_std,
-            });
+            let error =
+                SensorError::OutOfRange { what: "sensor noise", range: "[0, ∞) metres", value: self.noise_std };
+            return Err(at(SensorField::Noise)(error));
         }
         if !(0.0..1.0).contains(&self.dropout) {
-            return Err(SensorError::OutOfRange { what: "sensor dropout", range: "[0, 1)", value: self.dropout });
+            let error = SensorError::OutOfRange { what: "sensor dropout", range: "[0, 1)", value: self.dropout };
+            return Err(at(SensorField::Dropout)(error));
         }
         Ok(())
     }
+}
+
+/// A field of [`SensorConfig`], for errors that say which one is wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SensorField {
+    /// [`SensorConfig::range`].
+    Range,
+    /// [`SensorConfig::rays`].
+    Rays,
+    /// [`SensorConfig::field_of_view`].
+    FieldOfView,
+    /// [`SensorConfig::noise_std`].
+    Noise,
+    /// [`SensorConfig::dropout`].
+    Dropout,
+}
+
+/// An invalid [`SensorConfig`]: which field, and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{error}")]
+pub struct SensorConfigError {
+    /// The bad field.
+    pub field: SensorField,
+    /// What is wrong.
+    #[source]
+    pub error: SensorError,
 }
 
 /// One reported hit.
@@ -84,7 +113,7 @@ impl RangeSensor {
     ///
     /// # Errors
     /// As [`SensorConfig::validate`].
-    pub fn new(config: SensorConfig) -> Result<RangeSensor, SensorError> {
+    pub fn new(config: SensorConfig) -> Result<RangeSensor, SensorConfigError> {
         config.validate()?;
         Ok(RangeSensor { config })
     }

@@ -115,11 +115,8 @@ fn same_inputs_same_log() {
     let cfg = config(5.0, 15.0, EstimatorConfig::default());
     let a = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
     let b = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
-    let strip = |mut l: FlightLog| {
-        l.metrics.compute_us = 0.0;
-        l
-    };
-    assert_eq!(strip(a), strip(b));
+    // The log holds nothing non-deterministic (compute time is in Timing).
+    assert_eq!(a, b);
 }
 
 #[test]

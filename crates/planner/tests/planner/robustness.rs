@@ -4,7 +4,9 @@
 //! and the time limit always ending the run.
 
 use geometry::{Circle, DVec2, Pose};
-use planner::{EstimatorConfig, Fit, FlightConfig, Memory, OnlineConfig, Outcome, PlannerChoice, Vehicle, fly};
+use planner::{
+    EstimatorConfig, Fit, FlightConfig, Memory, OnlineConfig, Outcome, PlannerChoice, Vehicle, fly_observed,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
@@ -94,13 +96,15 @@ fn ten_thousand_random_episodes_never_panic() {
     for i in 0..episodes {
         let (world, start, goal, config) = random_episode(&mut rng);
         let mut episode_rng = ChaCha8Rng::seed_from_u64(i);
-        let log = fly(&world, start, goal, config, &mut episode_rng).unwrap_or_else(|e| panic!("episode {i}: {e}"));
+        let (log, timing) = fly_observed(&world, start, goal, config, &mut episode_rng, |_| {})
+            .unwrap_or_else(|e| panic!("episode {i}: {e}"));
         let m = log.metrics;
         for (name, v) in [
             ("flown_length", m.flown_length),
             ("min_clearance", m.min_clearance),
             ("flight_time", m.flight_time),
-            ("compute_us", m.compute_us),
+            ("compute_us", timing.compute_us),
+            ("max_replan_us", timing.max_replan_us),
         ] {
             assert!(!v.is_nan(), "episode {i}: {name} is NaN");
         }

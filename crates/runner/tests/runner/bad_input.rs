@@ -17,10 +17,47 @@ center = [30.0, 3.0]
 radius = 4.0
 "#;
 
+/// Two planners, the second with a bad `fit`: the error must point at the second.
+const TWO_PLANNERS: &str = "[[planners]]\nname = \"a\"\nfit = \"none\"\n\n[[planners]]\nname = \"b\"\nfit = \"magic\"";
+
 /// (name, file text, what the message must contain, whether it must give a line).
 fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
     let with = |extra: &str| format!("{BASE}\n{extra}\n");
+    let sweep = "[[sweep]]\nname = \"s\"\nturn_radius = [3.0, 5.0]";
     vec![
+        ("bad fit in the second planner", with(TWO_PLANNERS), "planners[1].fit", true),
+        (
+            "unknown sweep key",
+            with("[[sweep]]\nname = \"s\"\nturn_radiu = [3.0]"),
+            "unknown sweep key \"turn_radiu\"",
+            true,
+        ),
+        ("swept fit name", with("[[sweep]]\nname = \"s\"\nfit = [\"none\", \"magik\"]"), "unknown fit \"magik\"", true),
+        (
+            "unknown plot metric",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"trend\"\nfile = \"t.png\"\ny = \"flown_lenght\"")),
+            "unknown metric \"flown_lenght\": expected one of flown_length",
+            true,
+        ),
+        (
+            "unknown plot key",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"trend\"\nfile = \"t.png\"\nx = \"turn_radiu\"")),
+            "plots[0].x",
+            true,
+        ),
+        (
+            "plot key not swept",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"trend\"\nfile = \"t.png\"\nx = \"safe_distance\"")),
+            "safe_distance is not a swept number",
+            true,
+        ),
+        (
+            "plot of an unknown planner",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"paths\"\nfile = \"p.png\"\nplanners = [\"nobody\"]")),
+            "no planner named \"nobody\"",
+            true,
+        ),
+        ("unknown planner kind", with("[[planners]]\nkind = \"magic\""), "unknown planner kind \"magic\"", true),
         ("malformed toml", "name = \"t\nseeds = 3\n".into(), "", true),
         ("unknown field", with("[vehicle]\nwingspan = 3.0"), "wingspan", true),
         ("wrong type", with("[vehicle]\nspeed = \"fast\""), "vehicle.speed", true),
@@ -85,6 +122,13 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
     ]
 }
 
+/// The line of the value a case breaks, for the cases whose bad value is a marked
+/// one: `magic`, `magik`, `turn_radiu`, `flown_lenght`.
+fn offending_line(text: &str) -> Option<usize> {
+    let markers = ["\"magic\"", "\"magik\"", "turn_radiu ", "\"turn_radiu\"", "\"flown_lenght\""];
+    text.lines().position(|l| markers.iter().any(|m| l.contains(m))).map(|i| i + 1)
+}
+
 fn list(n: usize) -> String {
     (0..n).map(|i| format!("{}.0", 1 + i % 10)).collect::<Vec<_>>().join(", ")
 }
@@ -114,6 +158,10 @@ fn every_bad_input_is_named_and_exits_2_with_no_output() {
         assert!(err.contains(needle), "{name}: {needle:?} not in {err}");
         if *line {
             assert!(err.contains(&format!("case{i}.toml:")), "{name}: no line number: {err}");
+        }
+        // Where the offending value is on a line of its own, that line is named.
+        if let Some(l) = offending_line(text) {
+            assert!(err.contains(&format!("case{i}.toml:{l}:")), "{name}: not line {l}: {err}");
         }
         assert!(!out.join("episodes.csv").exists(), "{name}: an output file was written");
         let stray = std::fs::read_dir(&out).map(|d| d.count()).unwrap_or(0);

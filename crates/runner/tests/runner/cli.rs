@@ -12,21 +12,6 @@ fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
-/// `episodes.csv` without its one non-deterministic column.
-fn without_compute_us(csv: &str) -> String {
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let skip = header.iter().position(|c| *c == "compute_us").unwrap();
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let mut out = String::new();
-    for record in reader.records() {
-        let record = record.unwrap();
-        let fields: Vec<&str> = record.iter().enumerate().filter(|(i, _)| *i != skip).map(|(_, f)| f).collect();
-        out.push_str(&fields.join("|"));
-        out.push('\n');
-    }
-    out
-}
-
 fn run_into(dir: &Path, threads: usize) -> String {
     let status = runner()
         .arg(data("small.toml"))
@@ -42,14 +27,18 @@ fn run_into(dir: &Path, threads: usize) -> String {
 fn header_is_exactly_the_specified_columns() {
     let dir = tempfile::tempdir().unwrap();
     let csv = run_into(dir.path(), 2);
-    let spec = "experiment,cell,seed,planner,turn_radius,safe_distance,sensor_range,r1,growth,outcome,flown_length,known_length,length_ratio,replans,infeasible_replans,detections,min_clearance,flight_time,compute_us";
+    let spec = "experiment,cell,seed,planner,turn_radius,safe_distance,sensor_range,r1,growth,outcome,flown_length,known_length,length_ratio,replans,infeasible_replans,detections,min_clearance,flight_time";
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with(spec), "{header}");
     // Extra columns follow, path_deviation among them.
     assert!(header[spec.len()..].split(',').any(|c| c == "path_deviation"));
     // 4 cells x 2 planners x 12 seeds.
     assert_eq!(csv.lines().count(), 1 + 96);
-    for f in ["summary.csv", "manifest.json", "trend.png"] {
+    assert!(!header.contains("compute_us"), "timing is not in episodes.csv: {header}");
+    let timing = std::fs::read_to_string(dir.path().join("timing.csv")).unwrap();
+    assert_eq!(timing.lines().next(), Some("cell,planner,seed,compute_us,max_replan_us"));
+    assert_eq!(timing.lines().count(), 1 + 96);
+    for f in ["summary.csv", "manifest.json", "run.json", "trend.png"] {
         assert!(dir.path().join(f).is_file(), "{f} missing");
     }
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
@@ -65,9 +54,11 @@ fn one_and_two_threads_give_identical_episodes() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let one = run_into(a.path(), 1);
     let two = run_into(b.path(), 2);
-    assert_eq!(without_compute_us(&one), without_compute_us(&two));
-    let summary = |d: &Path| std::fs::read_to_string(d.join("summary.csv")).unwrap();
-    assert_eq!(summary(a.path()), summary(b.path()));
+    assert_eq!(one, two);
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    for f in ["summary.csv", "manifest.json"] {
+        assert_eq!(read(a.path(), f), read(b.path(), f), "{f} differs between thread counts");
+    }
 }
 
 #[test]

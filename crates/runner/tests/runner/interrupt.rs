@@ -1,5 +1,6 @@
 //! A sweep killed with SIGKILL part-way leaves no file under its final name, and
-//! `--resume` finishes it byte-identical to an uninterrupted run (compute_us aside).
+//! `--resume` finishes it byte-identical to an uninterrupted run, with a timing row
+//! for every episode.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -15,18 +16,13 @@ fn runner(out: &Path, extra: &[&str]) -> Command {
     c
 }
 
-/// The CSV with the compute_us column (the 19th) dropped.
-fn stable(file: &Path) -> String {
-    std::fs::read_to_string(file)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut f: Vec<&str> = l.split(',').collect();
-            f.remove(18);
-            f.join(",")
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+fn read(file: &Path) -> String {
+    std::fs::read_to_string(file).unwrap()
+}
+
+/// The (cell, planner, seed) of every timing row: the run-to-run numbers aside.
+fn timing_keys(file: &Path) -> Vec<String> {
+    read(file).lines().map(|l| l.split(',').take(3).collect::<Vec<_>>().join(",")).collect()
 }
 
 #[test]
@@ -59,9 +55,10 @@ fn killed_sweep_resumes_to_the_same_result() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("resuming after"));
     assert!(!partial.exists());
     assert!(runner(&whole, &[]).status().unwrap().success());
-    assert_eq!(stable(&killed.join("episodes.csv")), stable(&whole.join("episodes.csv")));
-    let summary = |d: &Path| std::fs::read_to_string(d.join("summary.csv")).unwrap();
-    assert_eq!(summary(&killed), summary(&whole));
+    for file in ["episodes.csv", "summary.csv", "manifest.json"] {
+        assert_eq!(read(&killed.join(file)), read(&whole.join(file)), "{file} differs");
+    }
+    assert_eq!(timing_keys(&killed.join("timing.csv")), timing_keys(&whole.join("timing.csv")));
     println!("killed after {rows_before} of 8000 episodes; resumed to an identical result");
 }
 

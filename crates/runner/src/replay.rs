@@ -1,0 +1,245 @@
+//! `runner fly`: one episode of an experiment replayed exactly (its scene variant, its
+//! cell's parameters, its sensor generator), with everything it did kept for a trace
+//! (`--trace`), a figure (`--plot`) and an animation (`--gif`).
+
+use std::path::Path as FsPath;
+
+use anyhow::Context;
+use geometry::{Circle, DVec2};
+use planner::{Outcome, Tick, TickDecision};
+use sensor::World;
+use serde::Serialize;
+
+use crate::config::Experiment;
+use crate::plot::{self, Animation, FlightDrawing, Frame, SceneDrawing};
+use crate::record::Num;
+use crate::scene::world;
+use crate::sweep::{Episode, EpisodeId, fly_episode};
+
+/// Points a collision tick's motion is searched at for the contact to mark.
+const CONTACT_SAMPLES: usize = 400;
+
+/// An episode flown again, with what it did at every tick.
+pub struct Replay {
+    /// Which episode.
+    pub id: EpisodeId,
+    /// The scene it was flown on.
+    pub world: World,
+    /// Its rows and log.
+    pub episode: Episode,
+    /// Every tick, in order.
+    pub ticks: Vec<Tick>,
+    /// Every detection, with its time.
+    pub detections: Vec<(f64, DVec2)>,
+    /// The animation's frames (empty unless asked for).
+    pub frames: Vec<Frame>,
+    /// The speed flown, m/s.
+    pub speed: f64,
+    /// The tick length, metres of flight.
+    pub step: f64,
+}
+
+/// Flies `id` of `experiment` on its jittered variant (`jittered`) or on the scene as
+/// written, keeping a frame every `frame_dt` seconds of flight if asked.
+///
+/// # Errors
+/// A scene that cannot be built or a flight the planner refuses.
+pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: Option<f64>) -> anyhow::Result<Replay> {
+    let world = world(experiment, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
+    let cell = &experiment.cells[id.cell];
+    let planner = &cell.planners[id.planner];
+    let safe = if planner.is_online() { planner.online.safe_distance } else { f64::NEG_INFINITY };
+    let range = cell.sensor.range;
+    let (mut ticks, mut detections, mut frames) = (Vec::new(), Vec::new(), Vec::new());
+    let mut next_frame = 0.0;
+    let episode = fly_episode(experiment, id, &world, |flight| {
+        let tick = *flight.last_tick();
+        ticks.push(tick);
+        let readings = if tick.decision.is_some() { flight.readings() } else { &[] };
+        detections.extend(readings.iter().filter(|r| r.hit.distance <= safe).map(|r| (tick.time, r.hit.point)));
+        if let Some(dt) = frame_dt.filter(|_| tick.time >= next_frame) {
+            while next_frame <= tick.time {
+                next_frame += dt;
+            }
+            let p = tick.pose.position;
+            let mut rays: Vec<(DVec2, DVec2, bool)> = readings.iter().map(|r| (p, r.hit.point, true)).collect();
+            if rays.is_empty() && tick.decision.is_some() {
+                rays.push((p, p + range * tick.pose.direction(), false));
+            }
+            frames.push(Frame { time: tick.time, pose: tick.pose, rays });
+        }
+    })
+    .map_err(|e| anyhow::anyhow!(e))?;
+    let m = episode.log.metrics;
+    if frame_dt.is_some() {
+        frames.push(Frame { time: m.flight_time, pose: episode.log.end, rays: Vec::new() });
+    }
+    Ok(Replay {
+        id,
+        world,
+        episode,
+        ticks,
+        detections,
+        frames,
+        speed: cell.vehicle.speed,
+        step: cell.vehicle.speed / cell.sensor_rate,
+    })
+}
+
+/// One row of a trace.
+#[derive(Serialize)]
+struct TraceRow {
+    t: Num,
+    x: Num,
+    y: Num,
+    heading: Num,
+    hit_distance: Num,
+    detection: Option<u32>,
+    track: Option<u32>,
+    replan: Option<u8>,
+    estimate_x: Num,
+    estimate_y: Num,
+    estimate_r: Num,
+    avoid_r: Num,
+    decision: Option<TickDecision>,
+}
+
+impl TraceRow {
+    fn of(t: &Tick) -> TraceRow {
+        let senses = t.decision.is_some();
+        let or_nan = |v: Option<f64>| Num(v.unwrap_or(f64::NAN));
+        TraceRow {
+            t: Num(t.time),
+            x: Num(t.pose.position.x),
+            y: Num(t.pose.position.y),
+            heading: Num(t.pose.heading),
+            hit_distance: or_nan(t.hit_distance),
+            detection: senses.then_some(t.detections),
+            track: t.track,
+            replan: senses.then_some(u8::from(t.replan)),
+            estimate_x: or_nan(t.estimate.map(|c| c.center.x)),
+            estimate_y: or_nan(t.estimate.map(|c| c.center.y)),
+            estimate_r: or_nan(t.estimate.map(|c| c.radius)),
+            avoid_r: or_nan(t.avoidance_radius),
+            decision: t.decision,
+        }
+    }
+}
+
+/// Writes the trace: one row per tick (the pose where the sensor was read), then the
+/// end pose.
+///
+/// # Errors
+/// An I/O error.
+pub fn write_trace(file: &FsPath, r: &Replay) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for t in &r.ticks {
+        w.serialize(TraceRow::of(t))?;
+    }
+    let end = r.episode.log.end;
+    let nan = Num(f64::NAN);
+    w.serialize(TraceRow {
+        t: Num(r.episode.log.metrics.flight_time),
+        x: Num(end.position.x),
+        y: Num(end.position.y),
+        heading: Num(end.heading),
+        hit_distance: nan,
+        detection: None,
+        track: None,
+        replan: None,
+        estimate_x: nan,
+        estimate_y: nan,
+        estimate_r: nan,
+        avoid_r: nan,
+        decision: None,
+    })?;
+    crate::output::write(file, &w.into_inner().context("trace buffer")?)
+}
+
+/// Where a collision episode touched: the first point of its last tick's motion that
+/// is within the body radius of an obstacle (else the closest one).
+fn contact(r: &Replay, experiment: &Experiment) -> Option<DVec2> {
+    if r.episode.log.outcome != Outcome::Collision {
+        return None;
+    }
+    let path = r.episode.log.flown_path(experiment.start.heading);
+    let body = experiment.cells[r.id.cell].vehicle.body_radius + sensor::CONTACT_EPS;
+    let from = (path.length() - r.step).max(0.0);
+    let mut best: Option<(f64, DVec2)> = None;
+    for i in 0..=CONTACT_SAMPLES {
+        let s = from + (path.length() - from) * i as f64 / CONTACT_SAMPLES as f64;
+        let Some(p) = path.pose_at(s).map(|p| p.position) else { continue };
+        let d = r.world.clearance(p).map_or(f64::INFINITY, |(_, c)| c);
+        if d < body {
+            return Some(p);
+        }
+        if best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, p));
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+fn title(experiment: &Experiment, r: &Replay) -> String {
+    let name = &experiment.cells[r.id.cell].planners[r.id.planner].name;
+    format!("{}: cell {}, {name}, seed {}", experiment.file.name, r.id.cell, r.id.seed)
+}
+
+/// Draws the episode: flown path over its true obstacles, every estimate (dashed,
+/// numbered), the planned paths (thin), detections (dots), the known-map path and the
+/// collision point.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow::Result<()> {
+    let log = &r.episode.log;
+    let name = experiment.cells[r.id.cell].planners[r.id.planner].name.clone();
+    let mut f = FlightDrawing::new(name, log.flown_path(experiment.start.heading), 0);
+    f.note = match log.outcome {
+        Outcome::Success => String::new(),
+        other => format!(", {other}"),
+    };
+    f.estimates = log.estimates().collect();
+    f.numbered = true;
+    // The first plan is the start's; the replans' are the rest.
+    f.plans = log.plans.iter().skip(1).map(|p| p.path.clone()).collect();
+    f.detections = r.detections.iter().map(|(_, p)| *p).collect();
+    f.collision = contact(r, experiment);
+    let scene = SceneDrawing {
+        title: title(experiment, r),
+        world: &r.world,
+        start: experiment.start,
+        goal: experiment.goal,
+        known: r.episode.reference.as_ref(),
+    };
+    plot::paths(file, &scene, &[f])
+}
+
+/// Animates the episode into a GIF, a frame every `frame_dt` seconds of flight.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f64) -> anyhow::Result<()> {
+    let log = &r.episode.log;
+    let flown = log.flown_path(experiment.start.heading);
+    let estimates: Vec<(f64, Circle)> = log.replans.iter().map(|e| (e.time, e.estimate.circle)).collect();
+    let plans: Vec<(f64, geometry::Path)> = log.plans.iter().map(|p| (p.time, p.path.clone())).collect();
+    let scene = SceneDrawing {
+        title: title(experiment, r),
+        world: &r.world,
+        start: experiment.start,
+        goal: experiment.goal,
+        known: None,
+    };
+    let animation = Animation {
+        scene,
+        flown: &flown,
+        speed: r.speed,
+        detections: &r.detections,
+        estimates: &estimates,
+        plans: &plans,
+        frames: &r.frames,
+        frame_ms: (frame_dt * 1000.0).round().clamp(20.0, 10_000.0) as u32,
+    };
+    plot::animation(file, &animation)
+}
