@@ -425,7 +425,7 @@ pub struct Animation<'a> {
 pub fn animation(file: &FsPath, a: &Animation<'_>) -> anyhow::Result<()> {
     register_font();
     let (lo, hi) = bounds(&a.scene, std::iter::once(a.flown).chain(a.plans.iter().map(|(_, p)| p)));
-    let l = layout(lo, hi, 900, 0);
+    let l = layout(lo, hi, 760, 0);
     let span = (l.hi - l.lo).max_element();
     let flown = path_points(a.flown);
     let tmp = crate::output::temporary(file);

@@ -3,3 +3,4 @@
 mod bad_input;
 mod cli;
 mod interrupt;
+mod replay;

@@ -1,0 +1,128 @@
+//! `runner fly` replays any row of the committed results exactly, and draws it: a
+//! trace, a figure and an animation.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fly(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_runner")).current_dir(root()).arg("fly").args(args).output().unwrap()
+}
+
+/// Every committed experiment's episode rows: (experiment file, header, row).
+fn committed_rows() -> Vec<(String, Vec<String>, Vec<String>)> {
+    let mut out = Vec::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("experiments"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    for file in files {
+        let name = file.file_stem().unwrap().to_string_lossy().into_owned();
+        let mut reader = csv::Reader::from_path(root().join("results").join(&name).join("episodes.csv")).unwrap();
+        let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+        for record in reader.records() {
+            let row = record.unwrap().iter().map(String::from).collect();
+            out.push((format!("experiments/{name}.toml"), header.clone(), row));
+        }
+    }
+    out
+}
+
+#[test]
+fn thirty_random_rows_replay_with_identical_text() {
+    let rows = committed_rows();
+    // The last row of every experiment, then a fixed-seed pick (SplitMix64) to 30.
+    let mut state: u64 = 0x5EED;
+    let mut picks: Vec<usize> =
+        (0..rows.len()).filter(|&i| rows.get(i + 1).is_none_or(|next| next.0 != rows[i].0)).collect();
+    while picks.len() < 30 {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        picks.push(((z ^ (z >> 31)) % rows.len() as u64) as usize);
+    }
+    let mut experiments = std::collections::BTreeSet::new();
+    for i in picks {
+        let (file, header, row) = &rows[i];
+        let field = |name: &str| row[header.iter().position(|c| c == name).unwrap()].as_str();
+        let out = fly(&[file, "--cell", field("cell"), "--planner", field("planner"), "--seed", field("seed")]);
+        assert!(out.status.success(), "{file} row {i}: {}", String::from_utf8_lossy(&out.stderr));
+        let printed: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(String::from).collect();
+        let expected: Vec<String> = header.iter().zip(row).map(|(c, v)| format!("{c}={v}")).collect();
+        assert_eq!(printed, expected, "{file} row {i}");
+        experiments.insert(file.clone());
+    }
+    println!("30 committed rows replayed with identical text, from {} experiments", experiments.len());
+}
+
+#[test]
+fn trace_plot_and_gif_of_a_collision_episode() {
+    let dir = tempfile::tempdir().unwrap();
+    let (trace, png, gif) = (dir.path().join("t.csv"), dir.path().join("p.png"), dir.path().join("f.gif"));
+    let out = fly(&[
+        "experiments/fig8.toml",
+        "--cell",
+        "0",
+        "--planner",
+        "dynamic, shape known",
+        "--seed",
+        "18",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+        "--gif",
+        gif.to_str().unwrap(),
+        "--frame-dt",
+        "1.0",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let value = |name: &str| text.lines().find_map(|l| l.strip_prefix(&format!("{name}="))).unwrap().to_string();
+    let flight_time: f64 = value("flight_time").parse().unwrap();
+    // The trace: a row per tick (20 Hz), then the end pose.
+    let mut reader = csv::Reader::from_path(&trace).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        header.join(","),
+        "t,x,y,heading,hit_distance,detection,track,replan,estimate_x,estimate_y,estimate_r,avoid_r,decision"
+    );
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), (flight_time * 20.0).ceil() as usize + 1, "flight time {flight_time}");
+    let replans = rows.iter().filter(|r| &r[7] == "1").count();
+    assert_eq!(replans.to_string(), value("replans"));
+    let detections: u32 = rows.iter().filter_map(|r| r[5].parse::<u32>().ok()).sum();
+    assert_eq!(detections.to_string(), value("detections"));
+    assert!(rows.iter().all(|r| ["keep", "follow", "turn_left", "turn_right", ""].contains(&&r[12])));
+    assert!(png.is_file());
+    // The animation: a valid GIF, a frame a second of flight and the held last frame.
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::Indexed);
+    let mut decoder = options.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
+    let mut frames = 0;
+    while decoder.read_next_frame().unwrap().is_some() {
+        frames += 1;
+    }
+    assert!(frames >= 20 && frames as f64 >= flight_time, "{frames} frames for {flight_time} s");
+    println!("collision episode: {} ticks traced, {frames} GIF frames", rows.len());
+}
+
+#[test]
+fn bad_episode_choices_exit_2() {
+    for (args, needle) in [
+        (vec!["experiments/fig8.toml", "--cell", "9"], "--cell 9"),
+        (vec!["experiments/fig8.toml", "--seed", "50"], "--seed 50"),
+        (vec!["experiments/fig8.toml", "--planner", "nobody"], "no planner named"),
+        (vec!["experiments/fig8.toml", "--frame-dt", "0"], "--frame-dt"),
+    ] {
+        let out = fly(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(needle), "{args:?}");
+    }
+}
