@@ -220,33 +220,26 @@ pub enum ObstacleFile {
         vertices: Vec<[f64; 2]>,
     },
     /// An L shape.
-    LShape {
-        /// Centre of its bounding box.
-        center: [f64; 2],
-        /// Width.
-        width: f64,
-        /// Height.
-        height: f64,
-        /// Arm thickness.
-        thickness: f64,
-        /// Rotation, radians.
-        #[serde(default)]
-        rotation: f64,
-    },
+    LShape(ArmsFile),
     /// A U shape, open towards local +y.
-    UShape {
-        /// Centre of its bounding box.
-        center: [f64; 2],
-        /// Width.
-        width: f64,
-        /// Height.
-        height: f64,
-        /// Wall thickness.
-        thickness: f64,
-        /// Rotation, radians.
-        #[serde(default)]
-        rotation: f64,
-    },
+    UShape(ArmsFile),
+}
+
+/// The size of an L or U shape.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmsFile {
+    /// Centre of its bounding box.
+    pub center: [f64; 2],
+    /// Width.
+    pub width: f64,
+    /// Height.
+    pub height: f64,
+    /// Arm or wall thickness.
+    pub thickness: f64,
+    /// Rotation, radians.
+    #[serde(default)]
+    pub rotation: f64,
 }
 
 /// Jitter of fixed obstacles per seed.
@@ -905,12 +898,8 @@ fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
             Obstacle::convex_polygon(vertices.iter().map(|v| point(*v)).collect())
         }
         ObstacleFile::Polygon { vertices } => Obstacle::polygon(vertices.iter().map(|v| point(*v)).collect()),
-        ObstacleFile::LShape { center, width, height, thickness, rotation } => {
-            Obstacle::l_shape(point(*center), *width, *height, *thickness, *rotation)
-        }
-        ObstacleFile::UShape { center, width, height, thickness, rotation } => {
-            Obstacle::u_shape(point(*center), *width, *height, *thickness, *rotation)
-        }
+        ObstacleFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+        ObstacleFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
     }
 }
 

@@ -208,18 +208,23 @@ where
         .y_label_area_size(80)
         .build_cartesian_2d(l.lo.x..l.hi.x, l.lo.y..l.hi.y)
         .map_err(err)?;
+    mesh(&mut chart, "x (m)", "y (m)")?;
+    Ok(chart)
+}
+
+/// The axes and grid, the same on every figure.
+fn mesh<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, x_label: &str, y_label: &str) -> anyhow::Result<()> {
     chart
         .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
+        .x_desc(x_label)
+        .y_desc(y_label)
         .x_label_formatter(&|v| tick(*v))
         .y_label_formatter(&|v| tick(*v))
         .label_style(("sans-serif", 18))
         .axis_desc_style(("sans-serif", 22))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
-        .map_err(err)?;
-    Ok(chart)
+        .map_err(err)
 }
 
 /// True obstacles, filled; the first one labelled.
@@ -559,17 +564,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
             .y_label_area_size(90)
             .build_cartesian_2d(xa..xb, ya..yb)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&drawing.x_label)
-            .y_desc(&drawing.y_label)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .label_style(("sans-serif", 18))
-            .axis_desc_style(("sans-serif", 22))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
+        mesh(&mut chart, &drawing.x_label, &drawing.y_label)?;
         let dx = (xb - xa) * 0.006;
         for (i, s) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];

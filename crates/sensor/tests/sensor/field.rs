@@ -100,3 +100,36 @@ fn impossible_field_is_a_clear_error() {
     let bad = FieldSpec { region: (DVec2::ZERO, DVec2::new(0.0, 10.0)), ..spec() };
     assert!(bad.generate(1).is_err());
 }
+
+#[test]
+fn region_narrower_than_an_obstacle_does_not_panic() {
+    // Regression (b66964e): centres were drawn with
+    // `random_range(lo + margin ..= hi - margin)`, the margin being half the region's
+    // width when the obstacle is wider than the region. For this region round-off makes
+    // `lo + margin` (1.7776183620255286) exceed `hi - margin` (1.7776183620255284), an
+    // empty range, and rand panicked. Centres are now `lo + margin + u * span` with the
+    // span clamped at zero: the obstacle sits at the region's centre.
+    let (lo, hi) = (0.08903267279834784_f64, 3.466204051252709_f64);
+    let half = (hi - lo) / 2.0;
+    assert!(lo + half > hi - half, "the case no longer reproduces the round-off");
+    let spec = FieldSpec {
+        count: 3,
+        region: (DVec2::new(lo, -40.0), DVec2::new(hi, 40.0)),
+        // Discs, whose drawn centre is their enclosing circle's.
+        shapes: ShapeMix { circle: 1.0, rectangle: 0.0, convex: 0.0, l_shape: 0.0, u_shape: 0.0 },
+        size: (2.0, 3.0),
+        rotate: true,
+        keep_out: Vec::new(),
+        min_gap: 0.0,
+        max_attempts: 50,
+    };
+    for seed in 0..200 {
+        match spec.generate(seed) {
+            Ok(world) => assert!(world.obstacles().iter().all(|o| {
+                let c = o.enclosing_circle().center;
+                (c.x - (lo + half)).abs() < 1e-9 && c.y.is_finite()
+            })),
+            Err(e) => assert!(matches!(e, SensorError::CannotPlace { .. }), "seed {seed}: {e}"),
+        }
+    }
+}
