@@ -1,4 +1,5 @@
-//! Obstacle tracks and the circle estimates made from them (SPEC §3.3 step 4).
+//! The circle estimates made from an obstacle track's points (SPEC §3.3 step 4; the
+//! tracks themselves live in the online planner).
 //!
 //! The one idea: an estimate is a circle of radius `R` (the growth schedule `R1`,
 //! `R1·growth`, ... capped at `R_max`, never below what the points need) slid as far
