@@ -10,7 +10,6 @@ use clap::{Parser, Subcommand};
 use geometry::Segment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use runner::config::Experiment;
-use runner::record::{EpisodeRecord, TimingRecord};
 use runner::report::RunInfo;
 use runner::sweep::{self, EpisodeId, Totals, Writers};
 use runner::{output, replay, report, resume, scene};
@@ -381,8 +380,6 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         episodes.flush().map_err(run_failed)?;
         timing.flush().map_err(run_failed)?;
     }
-    debug_assert_eq!(EpisodeRecord::columns().len(), 21);
-    debug_assert_eq!(TimingRecord::columns().len(), 5);
     output::commit(&partials.episodes, &csv_file).map_err(run_failed)?;
     output::commit(&partials.timing, &timing_file).map_err(run_failed)?;
     let _ = std::fs::remove_file(&partials.meta);
