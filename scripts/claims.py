@@ -22,13 +22,13 @@ def fmt(r, m):
     return f"{float(mean):.2f} ± {float(ci):.2f}" if ci else f"{float(mean):.2f}"
 
 
-for name in ["fig6", "fig7", "fig8", "growth", "sweep"]:
+for name in ["fig6", "fig6_small", "fig6_r12", "fig7", "fig8", "growth", "growth_dense", "sweep"]:
     print(f"== {name}")
     for r in rows(name):
         print(
-            f"  cell {r['cell']:>2} {r['sweep']:<5} {r['parameters']:<40} {r['planner']:<22}"
+            f"  cell {r['cell']:>2} {r['sweep']:<5} {r['parameters']:<40} {r['planner']:<36}"
             f" success {int(r['successes']):>3}/{r['count']:<3} collisions {r['collisions']:>3}"
             f"  length {fmt(r, 'flown_length'):>16}  ratio {fmt(r, 'length_ratio'):>13}"
             f"  deviation {fmt(r, 'path_deviation'):>13}  replans {fmt(r, 'replans'):>12}"
-            f"  fitted {fmt(r, 'fitted_estimates'):>12}"
+            f"  fitted {fmt(r, 'fitted_estimates'):>12}  min clearance {fmt(r, 'min_clearance'):>12}"
         )

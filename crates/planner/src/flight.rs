@@ -506,14 +506,12 @@ impl<'w> Flight<'w> {
                 // (and an extra tick) before the goal.
                 let finishing = path.length() - *s <= step;
                 let end = if finishing { path.length() } else { *s + step };
-                let mut turn = None;
                 for (piece, _) in path.pieces(*s, end) {
                     check(&piece);
-                    turn = piece.turn();
                 }
                 let advance = (end - *s).max(0.0);
+                self.last_turn = turn_flown(path, *s, end);
                 *s = end;
-                self.last_turn = turn;
                 self.pose = path.pose_at(*s).unwrap_or(self.pose);
                 (advance, finishing)
             }
@@ -572,6 +570,13 @@ impl<'w> Flight<'w> {
             end: self.pose,
         }
     }
+}
+
+/// The turn the vehicle made while flying `path` from arc length `from` to `to`: the
+/// last arc flown in that stretch, even if a straight piece followed it (SPEC §3.3
+/// step 6); `None` if it flew only straight.
+pub fn turn_flown(path: &Path, from: f64, to: f64) -> Option<Turn> {
+    path.pieces(from, to).filter(|(piece, _)| piece.length() > 0.0).filter_map(|(piece, _)| piece.turn()).last()
 }
 
 /// Flies one whole episode.

@@ -24,7 +24,7 @@ pub use estimator::{
 };
 pub use flight::{
     Flight, FlightConfig, FlightLog, Flown, Metrics, Outcome, PlannedPath, PlannerChoice, Tick, TickDecision, Timing,
-    Vehicle, fly, fly_observed,
+    Vehicle, fly, fly_observed, turn_flown,
 };
 pub use names::{Named, UnknownName};
 pub use online::{

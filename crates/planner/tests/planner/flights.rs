@@ -158,3 +158,42 @@ fn a_fan_sensor_feeds_every_ray_to_the_planner() {
         single.metrics.detections
     );
 }
+
+/// A left arc of 0.07 m ending inside a tick, then straight flight: the situation of
+/// fig8, cell 0, "dynamic, shape known", seed 18 at t = 60.85 s.
+fn arc_then_line() -> geometry::Path {
+    use geometry::{Arc, DirectedCircle, Line, Segment};
+    let r = 5.0;
+    let circle = DirectedCircle::through(DVec2::ZERO, DVec2::X, r, Turn::Left);
+    let arc = Arc { circle, start_direction: DVec2::X, sweep: 0.07 / r };
+    let end = geometry::Path::new(0.0, [Segment::Arc(arc)]).end_pose().unwrap();
+    let line = Line { start: end.position, direction: end.direction(), length: 10.0 };
+    geometry::Path::new(0.0, [Segment::Arc(arc), Segment::Line(line)])
+}
+
+#[test]
+fn last_turn_is_the_last_arc_of_the_tick_not_its_last_piece() {
+    // Regression: the step-6 tie-break read "the last tick's turn" from the tick's last
+    // piece only. A tick of 0.07 m of left arc then 0.03 m of line read as straight,
+    // the tie went left, and the vehicle turned into the obstacle it had just swept
+    // its ray onto. SPEC §3.3 step 6: the last arc flown within the tick.
+    let path = arc_then_line();
+    assert_eq!(planner::turn_flown(&path, 0.0, 0.1), Some(Turn::Left));
+    assert_eq!(planner::turn_flown(&path, 0.0, 0.05), Some(Turn::Left));
+    assert_eq!(planner::turn_flown(&path, 0.07, 0.1), None, "only straight flight");
+    assert_eq!(planner::turn_flown(&path, 0.08, 0.1), None);
+}
+
+#[test]
+fn a_detection_on_the_heading_line_after_a_left_arc_turns_right() {
+    // The same tick, seen by the planner: a hit 1 m straight ahead (no plan can avoid
+    // it at r = 5 m), so the planner turns, and with the estimate's centre on the
+    // heading line the side is against the turn flown: right.
+    let path = arc_then_line();
+    let pose = path.pose_at(0.1).unwrap();
+    let mut planner = planner::OnlinePlanner::new(OnlineConfig::default(), 5.0, Pose::new(200.0, 0.0, 0.0));
+    let hit = pose.position + pose.direction();
+    let decision = planner.tick(0.0, pose, &[(hit, 1.0)], planner::turn_flown(&path, 0.0, 0.1));
+    assert_eq!(decision, planner::Decision::Turn(Turn::Right));
+    assert_eq!(planner.infeasible_replans(), 1);
+}

@@ -66,13 +66,13 @@ fn trace_plot_and_gif_of_a_collision_episode() {
     let dir = tempfile::tempdir().unwrap();
     let (trace, png, gif) = (dir.path().join("t.csv"), dir.path().join("p.png"), dir.path().join("f.gif"));
     let out = fly(&[
-        "experiments/fig8.toml",
+        "experiments/fig6.toml",
         "--cell",
         "0",
         "--planner",
-        "dynamic, shape known",
+        "online",
         "--seed",
-        "18",
+        "43",
         "--trace",
         trace.to_str().unwrap(),
         "--plot",
@@ -86,6 +86,7 @@ fn trace_plot_and_gif_of_a_collision_episode() {
     let text = String::from_utf8(out.stdout).unwrap();
     let value = |name: &str| text.lines().find_map(|l| l.strip_prefix(&format!("{name}="))).unwrap().to_string();
     let flight_time: f64 = value("flight_time").parse().unwrap();
+    assert_eq!(value("outcome"), "collision");
     // The trace: a row per tick (20 Hz), then the end pose.
     let mut reader = csv::Reader::from_path(&trace).unwrap();
     let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
@@ -111,6 +112,17 @@ fn trace_plot_and_gif_of_a_collision_episode() {
     }
     assert!(frames >= 20 && frames as f64 >= flight_time, "{frames} frames for {flight_time} s");
     println!("collision episode: {} ticks traced, {frames} GIF frames", rows.len());
+}
+
+#[test]
+fn the_fig8_collision_of_the_last_turn_bug_is_a_success() {
+    // Regression (issue 11): the tie-break read the last tick's last piece, not its
+    // last arc; this episode turned into the third circle at t = 60.85 s.
+    for planner in ["dynamic, shape known", "dynamic, least squares"] {
+        let out = fly(&["experiments/fig8.toml", "--cell", "0", "--planner", planner, "--seed", "18"]);
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.lines().any(|l| l == "outcome=success"), "{planner}: {text}");
+    }
 }
 
 #[test]
