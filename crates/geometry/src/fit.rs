@@ -92,7 +92,26 @@ pub fn fit_circle(points: &[DVec2]) -> Result<Circle, GeometryError> {
         myz += q.y * z;
         mzz += z * z;
     }
-    let (mxx, myy, mxy, mxz, myz, mzz) = (mxx / n, myy / n, mxy / n, mxz / n, myz / n, mzz / n);
+    let m = Moments { mxx: mxx / n, myy: myy / n, mxy: mxy / n, mxz: mxz / n, myz: myz / n, mzz: mzz / n };
+    let c = taubin(&m)?;
+    Ok(Circle::new(mean + c.center * scale, c.radius * scale))
+}
+
+/// Second, third and fourth moments of points centred on their mean (and scaled), `z`
+/// standing for `x² + y²`: all Taubin's fit needs.
+#[derive(Debug, Clone, Copy)]
+struct Moments {
+    mxx: f64,
+    myy: f64,
+    mxy: f64,
+    mxz: f64,
+    myz: f64,
+    mzz: f64,
+}
+
+/// Taubin's fit from the centred, scaled moments: the circle in those coordinates.
+fn taubin(m: &Moments) -> Result<Circle, GeometryError> {
+    let Moments { mxx, myy, mxy, mxz, myz, mzz } = *m;
     let mz = mxx + myy;
     let cov_xy = mxx * myy - mxy * mxy;
     // Collinear points have a rank-one scatter matrix.
@@ -135,7 +154,93 @@ pub fn fit_circle(points: &[DVec2]) -> Result<Circle, GeometryError> {
     if !radius.is_finite() {
         return Err(GeometryError::CollinearPoints);
     }
-    Ok(Circle::new(mean + center * scale, radius * scale))
+    Ok(Circle::new(center, radius))
+}
+
+/// Running sums for Taubin's fit, so that a growing point set is fitted in constant
+/// time per point: the same fit as [`fit_circle`] (to round-off), from sums of the
+/// points' offsets from the first point (small numbers, so the centring does not
+/// cancel against absolute coordinates).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CircleMoments {
+    origin: DVec2,
+    n: f64,
+    sx: f64,
+    sy: f64,
+    sxx: f64,
+    syy: f64,
+    sxy: f64,
+    sxw: f64,
+    syw: f64,
+    sww: f64,
+}
+
+impl CircleMoments {
+    /// No points.
+    pub fn new() -> CircleMoments {
+        CircleMoments::default()
+    }
+
+    /// Adds a point.
+    pub fn push(&mut self, p: DVec2) {
+        if self.n == 0.0 {
+            self.origin = p;
+        }
+        let d = p - self.origin;
+        let w = d.length_squared();
+        self.n += 1.0;
+        self.sx += d.x;
+        self.sy += d.y;
+        self.sxx += d.x * d.x;
+        self.syy += d.y * d.y;
+        self.sxy += d.x * d.y;
+        self.sxw += d.x * w;
+        self.syw += d.y * w;
+        self.sww += w * w;
+    }
+
+    /// How many points.
+    pub fn count(&self) -> usize {
+        self.n as usize
+    }
+
+    /// Taubin's fit of the points so far.
+    ///
+    /// # Errors
+    /// As [`fit_circle`]: too few, coincident or collinear points, or a non-finite sum.
+    pub fn fit(&self) -> Result<Circle, GeometryError> {
+        let n = self.n;
+        if n < 3.0 {
+            return Err(GeometryError::TooFewPoints { needed: 3, got: self.count() });
+        }
+        if !(self.sww.is_finite() && self.sxw.is_finite() && self.syw.is_finite()) {
+            return Err(GeometryError::NonFinite { what: "moment", value: self.sww });
+        }
+        // Central moments from the sums: with e = d - mean and w = |d|^2,
+        // z = |e|^2 = mz + (w - W) - 2 mean·e.
+        let (mx, my) = (self.sx / n, self.sy / n);
+        let mxx = self.sxx / n - mx * mx;
+        let myy = self.syy / n - my * my;
+        let mxy = self.sxy / n - mx * my;
+        let big_w = (self.sxx + self.syy) / n;
+        let xw = self.sxw / n - mx * big_w;
+        let yw = self.syw / n - my * big_w;
+        let mxz = xw - 2.0 * (mx * mxx + my * mxy);
+        let myz = yw - 2.0 * (mx * mxy + my * myy);
+        let mz = mxx + myy;
+        let var_w = self.sww / n - big_w * big_w;
+        let me2 = mx * mx * mxx + 2.0 * mx * my * mxy + my * my * myy;
+        let mzz = mz * mz + var_w + 4.0 * me2 - 4.0 * (mx * xw + my * yw);
+        if mz.is_nan() || mz <= 0.0 {
+            return Err(GeometryError::DuplicatePoints);
+        }
+        // Scaled to unit RMS spread, as fit_circle scales to unit spread.
+        let s = mz.sqrt();
+        let (s2, s3, s4) = (s * s, s * s * s, s * s * s * s);
+        let m = Moments { mxx: mxx / s2, myy: myy / s2, mxy: mxy / s2, mxz: mxz / s3, myz: myz / s3, mzz: mzz / s4 };
+        let c = taubin(&m)?;
+        Ok(Circle::new(self.origin + DVec2::new(mx, my) + c.center * s, c.radius * s))
+    }
 }
 
 /// The smallest circle containing every point of `points` (Welzl's construction,

@@ -36,7 +36,7 @@ mod tangent;
 pub use angle::{ANGLE_SNAP, Turn, angle_of, direction, sweep_angle, sweep_between_angles, wrap_pi};
 pub use dubins::{DubinsPath, DubinsWord};
 pub use error::GeometryError;
-pub use fit::{circumcircle, convex_hull, fit_circle, min_enclosing_circle};
+pub use fit::{CircleMoments, circumcircle, convex_hull, fit_circle, min_enclosing_circle};
 pub use glam::DVec2;
 pub use path::Path;
 pub use pose::{Circle, DirectedCircle, Pose};

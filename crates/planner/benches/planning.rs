@@ -1,5 +1,6 @@
-//! Known-map planning at 10, 50 and 200 circles, one online replan, and one whole
-//! episode on a 10-obstacle field.
+//! Known-map planning at 10, 50 and 200 circles, one online replan, one whole episode
+//! on a 10-obstacle field, and one estimate of a track of 100 to 100,000 noisy points
+//! (the cost of a turning tick must not grow with the track).
 //!
 //! Run: `cargo bench -p planner --bench planning`.
 
@@ -7,7 +8,11 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use geometry::{Circle, DVec2, Pose};
-use planner::{FlightConfig, OnlineConfig, PlannerChoice, TangentGraph, Vehicle, avoidance_circles, fly};
+use planner::{
+    EstimatorConfig, Fit, FlightConfig, OnlineConfig, PlannerChoice, Sighting, TangentGraph, TrackPoints, Vehicle,
+    avoidance_circles, estimate, fly,
+};
+use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
@@ -71,5 +76,33 @@ fn episode(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, known_map, replan, episode);
+/// A track of `n` noisy detections around an obstacle of radius 5 m: a fan sensor's
+/// view of it over many laps of circling.
+fn long_track(n: usize) -> TrackPoints {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut track = TrackPoints::new();
+    for i in 0..n {
+        let a = (i as f64 * 0.37) % std::f64::consts::TAU;
+        let r = 5.0 + rng.random_range(-1.0..1.0);
+        track.push(DVec2::new(40.0 + r * a.cos(), 3.0 + r * a.sin()));
+    }
+    track
+}
+
+fn estimate_long_track(c: &mut Criterion) {
+    let mut group = c.benchmark_group("estimate_long_track");
+    for n in [100usize, 10_000, 100_000] {
+        let track = long_track(n);
+        for fit in [Fit::None, Fit::LeastSquares] {
+            let config = EstimatorConfig { fit, ..EstimatorConfig::default() };
+            let seen = Sighting { points: &track, k: 3, position: DVec2::new(20.0, 0.0), heading: DVec2::X };
+            group.bench_with_input(BenchmarkId::new(fit.to_string(), n), &seen, |b, seen| {
+                b.iter(|| estimate(&config, black_box(seen), 5.0, 2.0).circle.radius)
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, known_map, replan, episode, estimate_long_track);
 criterion_main!(benches);

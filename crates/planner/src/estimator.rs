@@ -7,7 +7,7 @@
 //! assumed to extend behind what was seen, never in front of it, and **every estimate
 //! contains every point of its track**.
 
-use geometry::{Circle, DVec2, circumcircle, convex_hull, fit_circle, min_enclosing_circle};
+use geometry::{Circle, CircleMoments, DVec2, circumcircle, convex_hull, min_enclosing_circle};
 
 use crate::error::{ConfigError, ConfigField, check_positive};
 use crate::names::Named;
@@ -137,12 +137,130 @@ impl Estimate {
     }
 }
 
+/// A track's points as the estimator reads them, kept up to date point by point so
+/// that an estimate costs the same however long the track is:
+/// - the first and the last point (the circumcircle rule);
+/// - the convex hull: a disc contains every point exactly when it contains every hull
+///   vertex, the enclosing circle, the farthest pair and the farthest distance from a
+///   point are the hull's, and the farthest point from a line is a hull vertex, so
+///   everything but the least-squares fit reads the hull alone;
+/// - running moments for the least-squares fit ([`CircleMoments`]).
+///
+/// The enclosing circle and the farthest pair depend on the points alone, not on the
+/// vehicle, so they are kept too. A point inside the hull changes only the moments
+/// (constant time); one outside rebuilds the hull from its vertices and the point, and
+/// the farthest pair and (if the point is outside it) the enclosing circle from the
+/// hull (time in the hull's size).
+#[derive(Debug, Clone, Default)]
+pub struct TrackPoints {
+    first: Option<DVec2>,
+    last: Option<DVec2>,
+    count: usize,
+    hull: Vec<DVec2>,
+    scratch: Vec<DVec2>,
+    moments: CircleMoments,
+    enclosing: Option<Circle>,
+    farthest: Option<(DVec2, DVec2)>,
+}
+
+impl TrackPoints {
+    /// No points.
+    pub fn new() -> TrackPoints {
+        TrackPoints::default()
+    }
+
+    /// The points of `points`, in order.
+    pub fn from_points(points: &[DVec2]) -> TrackPoints {
+        let mut t = TrackPoints::new();
+        points.iter().for_each(|p| t.push(*p));
+        t
+    }
+
+    /// Forgets every point (keeps the buffers).
+    pub fn clear(&mut self) {
+        self.first = None;
+        self.last = None;
+        self.count = 0;
+        self.hull.clear();
+        self.moments = CircleMoments::new();
+        self.enclosing = None;
+        self.farthest = None;
+    }
+
+    /// Adds a point.
+    pub fn push(&mut self, p: DVec2) {
+        self.first.get_or_insert(p);
+        self.last = Some(p);
+        self.count += 1;
+        self.moments.push(p);
+        if !self.hull_contains(p) {
+            self.scratch.clear();
+            self.scratch.extend_from_slice(&self.hull);
+            self.scratch.push(p);
+            self.hull = convex_hull(&self.scratch);
+            self.farthest = farthest_pair(&self.hull);
+            // A point inside the enclosing circle leaves it as it is.
+            if self.enclosing.is_none_or(|c| c.center.distance(p) > c.radius) {
+                self.enclosing = min_enclosing_circle(&self.hull);
+            }
+        }
+    }
+
+    /// The smallest circle containing every point.
+    pub fn enclosing_circle(&self) -> Option<Circle> {
+        self.enclosing
+    }
+
+    /// The farthest pair of points, if at least [`FIT_MIN_OFFSET`] apart.
+    pub fn farthest_pair(&self) -> Option<(DVec2, DVec2)> {
+        self.farthest
+    }
+
+    /// Whether `p` is inside or on the hull (a hull of fewer than three vertices
+    /// contains nothing: it is rebuilt, which is cheap at that size).
+    fn hull_contains(&self, p: DVec2) -> bool {
+        let h = &self.hull;
+        h.len() >= 3 && (0..h.len()).all(|i| (h[(i + 1) % h.len()] - h[i]).perp_dot(p - h[i]) >= 0.0)
+    }
+
+    /// How many points.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The convex hull's vertices, counter-clockwise (the distinct points, when fewer
+    /// than three or collinear).
+    pub fn hull(&self) -> &[DVec2] {
+        &self.hull
+    }
+
+    /// The first point.
+    pub fn first(&self) -> Option<DVec2> {
+        self.first
+    }
+
+    /// The last point.
+    pub fn last(&self) -> Option<DVec2> {
+        self.last
+    }
+
+    /// The running moments of every point.
+    pub fn moments(&self) -> &CircleMoments {
+        &self.moments
+    }
+}
+
 /// What an estimate is made from: a track's points, the estimate's index in the track
 /// and where the vehicle is.
 #[derive(Debug, Clone, Copy)]
 pub struct Sighting<'a> {
     /// The track's detected points (at least one).
-    pub points: &'a [DVec2],
+    pub points: &'a TrackPoints,
     /// The estimate's index within its track, from 1 (`k`).
     pub k: u32,
     /// The vehicle's position, metres.
@@ -152,14 +270,15 @@ pub struct Sighting<'a> {
 }
 
 /// The core circle of `points` under `fit`.
-fn core(fit: Fit, points: &[DVec2]) -> (Circle, CoreKind) {
-    let enclosing = || (min_enclosing_circle(points).expect("a track has a point"), CoreKind::Enclosing);
+fn core(fit: Fit, points: &TrackPoints) -> (Circle, CoreKind) {
+    let hull = points.hull();
+    let enclosing = || (points.enclosing_circle().expect("a track has a point"), CoreKind::Enclosing);
     match fit {
         Fit::None => enclosing(),
         Fit::Circumcircle => circumcircle_core(points).map(|c| (c, CoreKind::Circumcircle)).unwrap_or_else(enclosing),
-        Fit::LeastSquares => match fit_circle(points) {
+        Fit::LeastSquares => match points.moments().fit() {
             Ok(c) => {
-                let cover = points.iter().map(|p| p.distance(c.center)).fold(c.radius, f64::max);
+                let cover = hull.iter().map(|p| p.distance(c.center)).fold(c.radius, f64::max);
                 (Circle::new(c.center, cover), CoreKind::LeastSquares)
             }
             Err(_) => enclosing(),
@@ -169,31 +288,60 @@ fn core(fit: Fit, points: &[DVec2]) -> (Circle, CoreKind) {
 
 /// The circle through the first point, the last point and the point farthest from the
 /// line through them, when those are well spaced and every track point lies inside.
-fn circumcircle_core(points: &[DVec2]) -> Option<Circle> {
-    let (&a, &b) = (points.first()?, points.last()?);
+fn circumcircle_core(points: &TrackPoints) -> Option<Circle> {
+    let (a, b) = (points.first()?, points.last()?);
+    let hull = points.hull();
     if a.distance(b) < FIT_MIN_SPACING {
         return None;
     }
     let axis = (b - a).normalize();
     let off = |p: DVec2| axis.perp_dot(p - a).abs();
-    let m = *points.iter().max_by(|p, q| off(**p).total_cmp(&off(**q)))?;
+    let m = *hull.iter().max_by(|p, q| off(**p).total_cmp(&off(**q)))?;
     if off(m) < FIT_MIN_OFFSET || m.distance(a) < FIT_MIN_SPACING || m.distance(b) < FIT_MIN_SPACING {
         return None;
     }
     let circle = circumcircle(a, b, m).ok()?;
-    points.iter().all(|p| p.distance(circle.center) <= circle.radius + FIT_CONTAIN_EPS).then_some(circle)
+    hull.iter().all(|p| p.distance(circle.center) <= circle.radius + FIT_CONTAIN_EPS).then_some(circle)
 }
 
-/// The farthest pair of points, if at least [`FIT_MIN_OFFSET`] apart. The farthest
-/// pair lies on the convex hull, so long tracks are reduced to it first.
-fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
-    let hull;
-    let points = if points.len() > 16 {
-        hull = convex_hull(points);
-        &hull[..]
-    } else {
-        points
+/// Hulls up to this size are searched pair by pair; larger ones by rotating calipers.
+const BRUTE_FORCE_HULL: usize = 32;
+
+/// The farthest pair of a hull's vertices (the farthest pair of the points), if at
+/// least [`FIT_MIN_OFFSET`] apart.
+fn farthest_pair(hull: &[DVec2]) -> Option<(DVec2, DVec2)> {
+    let best = if hull.len() > BRUTE_FORCE_HULL { calipers(hull) } else { every_pair(hull) };
+    best.filter(|(d, ..)| *d >= FIT_MIN_OFFSET * FIT_MIN_OFFSET).map(|(_, p, q)| (p, q))
+}
+
+/// The farthest pair by rotating calipers over a counter-clockwise convex polygon: for
+/// each edge, the vertex farthest from its line (which only advances), in linear time.
+fn calipers(h: &[DVec2]) -> Option<(f64, DVec2, DVec2)> {
+    let n = h.len();
+    let area = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
+    let mut best: Option<(f64, DVec2, DVec2)> = None;
+    let mut consider = |p: DVec2, q: DVec2| {
+        let d = p.distance_squared(q);
+        if best.is_none_or(|(b, ..)| d > b) {
+            best = Some((d, p, q));
+        }
     };
+    let mut j = 1;
+    for i in 0..n {
+        let next = (i + 1) % n;
+        // At most n steps in all: the antipodal vertex goes round once.
+        let mut steps = 0;
+        while steps < n && area(h[i], h[next], h[(j + 1) % n]) > area(h[i], h[next], h[j]) {
+            j = (j + 1) % n;
+            steps += 1;
+        }
+        consider(h[i], h[j]);
+        consider(h[next], h[j]);
+    }
+    best
+}
+
+fn every_pair(points: &[DVec2]) -> Option<(f64, DVec2, DVec2)> {
     let mut best: Option<(f64, DVec2, DVec2)> = None;
     for (i, p) in points.iter().enumerate() {
         for q in &points[i + 1..] {
@@ -203,14 +351,14 @@ fn farthest_pair(points: &[DVec2]) -> Option<(DVec2, DVec2)> {
             }
         }
     }
-    best.filter(|(d, ..)| *d >= FIT_MIN_OFFSET * FIT_MIN_OFFSET).map(|(_, p, q)| (p, q))
+    best
 }
 
 /// The unit axis the centre slides along, pointing away from the vehicle at `x`
 /// (flying along unit `heading`).
-fn slide_axis(points: &[DVec2], core: &Circle, kind: CoreKind, x: DVec2, heading: DVec2) -> DVec2 {
+fn slide_axis(points: &TrackPoints, core: &Circle, kind: CoreKind, x: DVec2, heading: DVec2) -> DVec2 {
     if kind == CoreKind::Enclosing
-        && let Some((p, q)) = farthest_pair(points)
+        && let Some((p, q)) = points.farthest_pair()
     {
         let normal = (q - p).perp().normalize();
         let mid = (p + q) / 2.0;
@@ -223,9 +371,9 @@ fn slide_axis(points: &[DVec2], core: &Circle, kind: CoreKind, x: DVec2, heading
 }
 
 /// The centre `c0 + t n` with the largest `t` for which the circle of radius `radius`
-/// still contains every point (`radius` must be at least the core's).
-fn slide(core: &Circle, radius: f64, points: &[DVec2], axis: DVec2) -> DVec2 {
-    let t = points
+/// still contains every point of the hull `hull` (`radius` must be at least the core's).
+fn slide(core: &Circle, radius: f64, hull: &[DVec2], axis: DVec2) -> DVec2 {
+    let t = hull
         .iter()
         .map(|p| {
             let d = *p - core.center;
@@ -254,8 +402,9 @@ pub fn estimate(config: &EstimatorConfig, sighting: &Sighting<'_>, turn_radius: 
 /// `radius`, slid away from the vehicle.
 pub fn with_radius(core: Circle, core_kind: CoreKind, radius: f64, sighting: &Sighting<'_>) -> Estimate {
     let radius = radius.max(core.radius);
+    let hull = sighting.points.hull();
     let axis = slide_axis(sighting.points, &core, core_kind, sighting.position, sighting.heading);
-    let center = slide(&core, radius, sighting.points, axis);
+    let center = slide(&core, radius, hull, axis);
     Estimate { circle: Circle::new(center, radius), core, core_kind, k: sighting.k }
 }
 
@@ -266,10 +415,47 @@ mod tests {
 
     #[test]
     fn one_point_puts_the_point_on_the_near_side() {
-        let seen = Sighting { points: &[DVec2::new(10.0, 0.0)], k: 1, position: DVec2::ZERO, heading: DVec2::X };
+        let points = TrackPoints::from_points(&[DVec2::new(10.0, 0.0)]);
+        let seen = Sighting { points: &points, k: 1, position: DVec2::ZERO, heading: DVec2::X };
         let e = estimate(&EstimatorConfig::default(), &seen, 1.0, 2.0);
         assert!(e.circle.center.distance(DVec2::new(14.0, 0.0)) < 1e-12);
         assert_eq!(e.circle.radius, 4.0);
+    }
+
+    #[test]
+    fn calipers_find_the_farthest_pair() {
+        // Hulls of random clouds, large enough for the calipers: the same distance as
+        // every pair.
+        let mut state = 1u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [40usize, 200, 2000] {
+            for _ in 0..20 {
+                let pts: Vec<DVec2> = (0..n).map(|_| DVec2::new(next() * 10.0, next() * 3.0 - 1.5)).collect();
+                let hull = convex_hull(&pts);
+                let (a, b) = (calipers(&hull).unwrap(), every_pair(&hull).unwrap());
+                assert!((a.0 - b.0).abs() <= 1e-12 * b.0, "{n}: {} vs {}", a.0, b.0);
+            }
+        }
+    }
+
+    #[test]
+    fn track_points_match_the_whole_set() {
+        // The kept hull, enclosing circle and farthest pair equal those of every point.
+        let pts: Vec<DVec2> = (0..500)
+            .map(|i| DVec2::new((i as f64 * 0.37).cos() * (5.0 + (i % 7) as f64 * 0.1), (i as f64 * 0.37).sin() * 5.0))
+            .collect();
+        let t = TrackPoints::from_points(&pts);
+        let all = min_enclosing_circle(&pts).unwrap();
+        let kept = t.enclosing_circle().unwrap();
+        assert!(kept.center.distance(all.center) < 1e-12 && (kept.radius - all.radius).abs() < 1e-12);
+        let hull = convex_hull(&pts);
+        assert_eq!(t.hull(), &hull[..]);
+        let (p, q) = t.farthest_pair().unwrap();
+        assert!((p.distance(q) - every_pair(&pts).unwrap().0.sqrt()).abs() < 1e-12);
+        assert_eq!((t.len(), t.first(), t.last()), (500, pts.first().copied(), pts.last().copied()));
     }
 
     #[test]
@@ -285,7 +471,8 @@ mod tests {
     fn two_points_slide_across_their_chord() {
         // A wall seen at two points across the heading: the centre goes behind it.
         let pts = [DVec2::new(10.0, -1.0), DVec2::new(10.0, 1.0)];
-        let seen = Sighting { points: &pts, k: 2, position: DVec2::ZERO, heading: DVec2::X };
+        let points = TrackPoints::from_points(&pts);
+        let seen = Sighting { points: &points, k: 2, position: DVec2::ZERO, heading: DVec2::X };
         let e = estimate(&EstimatorConfig::default(), &seen, 1.0, 2.0);
         assert!(e.contains_all(&pts));
         assert!(e.circle.center.x > 10.0 && e.circle.center.y.abs() < 1e-12);

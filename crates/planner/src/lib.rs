@@ -20,7 +20,8 @@ mod tangent_graph;
 
 pub use error::{ConfigError, ConfigField, PlanError};
 pub use estimator::{
-    CoreKind, Estimate, EstimatorConfig, FIT_MIN_OFFSET, FIT_MIN_SPACING, Fit, Sighting, estimate, with_radius,
+    CoreKind, Estimate, EstimatorConfig, FIT_MIN_OFFSET, FIT_MIN_SPACING, Fit, Sighting, TrackPoints, estimate,
+    with_radius,
 };
 pub use flight::{
     Flight, FlightConfig, FlightLog, Flown, Metrics, Outcome, PlannedPath, PlannerChoice, Tick, TickDecision, Timing,

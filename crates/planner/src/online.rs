@@ -6,7 +6,7 @@
 use geometry::{Circle, DVec2, Path, Pose, Turn};
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
-use crate::estimator::{Estimate, EstimatorConfig, Sighting, estimate, with_radius};
+use crate::estimator::{Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
 use crate::names::Named;
 use crate::tangent_graph::TangentGraph;
 
@@ -102,6 +102,9 @@ impl OnlineConfig {
 pub struct ObstacleTrack {
     /// Detected points, in order.
     pub points: Vec<DVec2>,
+    /// The same points as the estimator reads them (hull and moments, kept up to
+    /// date point by point).
+    pub shape: TrackPoints,
     /// Time of the last detection, seconds.
     pub last_detection: f64,
     /// Estimates produced so far (`k`).
@@ -270,11 +273,13 @@ impl OnlinePlanner {
                 self.remembered.push(e);
             }
             self.track.points.clear();
+            self.track.shape.clear();
             self.track.estimates = 0;
             self.track.id = self.tracks_started;
             self.tracks_started += 1;
         }
         self.track.points.push(p);
+        self.track.shape.push(p);
         self.track.last_detection = now;
     }
 
@@ -292,7 +297,7 @@ impl OnlinePlanner {
     fn make_estimate(&self, pose: Pose) -> Estimate {
         let c = &self.config;
         let sighting = Sighting {
-            points: &self.track.points,
+            points: &self.track.shape,
             k: self.track.estimates,
             position: pose.position,
             heading: pose.direction(),

@@ -1,7 +1,7 @@
 //! Circle fits on random circles: exact on exact points, within the noise on noisy
 //! ones, and the enclosing circle against brute force.
 
-use geometry::{Circle, DVec2, circumcircle, direction, fit_circle, min_enclosing_circle};
+use geometry::{Circle, CircleMoments, DVec2, circumcircle, direction, fit_circle, min_enclosing_circle};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -10,6 +10,34 @@ use crate::fixed_config;
 
 proptest! {
     #![proptest_config(fixed_config(2000))]
+
+    #[test]
+    fn running_moments_fit_like_fit_circle(
+        cx in -1e5..1e5f64, cy in -1e5..1e5f64, r in 0.5..50.0f64,
+        a0 in 0.0..6.2f64, arc in 0.5..6.0f64, n in 3usize..200, noise in 0.0..0.3f64, seed in 0u64..1000,
+    ) {
+        // A sensor's view of an obstacle: points along an arc of it, with noise, far
+        // from the origin. The running sums must give fit_circle's answer.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let c0 = DVec2::new(cx, cy);
+        let points: Vec<DVec2> = (0..n)
+            .map(|i| {
+                let a = a0 + arc * i as f64 / n as f64;
+                c0 + (r + noise * rng.random_range(-1.0..1.0)) * direction(a)
+            })
+            .collect();
+        let mut moments = CircleMoments::new();
+        points.iter().for_each(|p| moments.push(*p));
+        match (fit_circle(&points), moments.fit()) {
+            (Ok(a), Ok(b)) => {
+                let tol = 1e-7 * (1.0 + a.radius);
+                prop_assert!(a.center.distance(b.center) < tol, "{a:?} vs {b:?}");
+                prop_assert!((a.radius - b.radius).abs() < tol, "{a:?} vs {b:?}");
+            }
+            (Err(_), Err(_)) => {}
+            (a, b) => prop_assert!(a.is_err() && b.is_err(), "only one fit failed: {a:?} vs {b:?}"),
+        }
+    }
 
     #[test]
     fn three_points_of_a_circle_give_the_circle(
