@@ -8,14 +8,14 @@
 
 use std::time::Instant;
 
-use geometry::{Arc, Circle, DirectedCircle, Path, Pose, Segment, Turn};
+use geometry::{Arc, Circle, DirectedCircle, Line, Path, Pose, Segment, Turn};
 use rand::Rng;
 use sensor::{RangeSensor, SensorConfig, World};
 
-use crate::error::{ConfigError, ConfigField, PlanError, check_non_negative, check_positive};
+use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
+use crate::interface::{Begin, Decision, Observation, Planner};
 use crate::names::Named;
-use crate::online::{Decision, OnlineConfig, OnlinePlanner, ReplanEvent};
-use crate::tangent_graph::{TangentGraph, avoidance_circles};
+use crate::online::ReplanEvent;
 
 /// The vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,36 +28,21 @@ pub struct Vehicle {
     pub body_radius: f64,
 }
 
-/// Which planner flies the episode.
+/// Everything an episode needs besides the world, the poses and the planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PlannerChoice {
-    /// The paper's online planner (or, with `growth = 1`, the fixed-radius baseline).
-    Online(OnlineConfig),
-    /// The known-map planner with the true obstacles' enclosing circles, each
-    /// inflated by `clearance`: the upper bound of quality.
-    Known {
-        /// Inflation of each enclosing circle, metres.
-        clearance: f64,
-    },
-}
-
-/// Everything an episode needs besides the world and the poses.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlightConfig {
+pub struct FlightSetup {
     /// The vehicle.
     pub vehicle: Vehicle,
     /// The sensor.
     pub sensor: SensorConfig,
     /// Sensor ticks per second; the time step is its inverse.
     pub sensor_rate: f64,
-    /// The planner.
-    pub planner: PlannerChoice,
     /// Time limit, seconds; `None`: ten times the straight-line time.
     pub max_time: Option<f64>,
 }
 
-impl FlightConfig {
-    /// Checks every field and the rules between them.
+impl FlightSetup {
+    /// Checks every field.
     ///
     /// # Errors
     /// [`ConfigError`] naming the field.
@@ -69,10 +54,6 @@ impl FlightConfig {
         self.sensor.validate()?;
         if let Some(t) = self.max_time {
             check_positive(ConfigField::MaxTime, t)?;
-        }
-        match &self.planner {
-            PlannerChoice::Online(c) => c.validate(self.sensor.range)?,
-            PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance)?,
         }
         Ok(())
     }
@@ -155,20 +136,28 @@ pub enum TickDecision {
     TurnLeft,
     /// Turn right at the full rate (no plan).
     TurnRight,
+    /// Steer at a planner-chosen curvature.
+    Steer,
 }
 
 impl Named for TickDecision {
     const WHAT: &'static str = "decision";
-    const ALL: &'static [TickDecision] =
-        &[TickDecision::Keep, TickDecision::Follow, TickDecision::TurnLeft, TickDecision::TurnRight];
+    const ALL: &'static [TickDecision] = &[
+        TickDecision::Keep,
+        TickDecision::Follow,
+        TickDecision::TurnLeft,
+        TickDecision::TurnRight,
+        TickDecision::Steer,
+    ];
 
-    /// The trace name: `keep`, `follow`, `turn_left`, `turn_right`.
+    /// The trace name: `keep`, `follow`, `turn_left`, `turn_right`, `steer`.
     fn name(self) -> &'static str {
         match self {
             TickDecision::Keep => "keep",
             TickDecision::Follow => "follow",
             TickDecision::TurnLeft => "turn_left",
             TickDecision::TurnRight => "turn_right",
+            TickDecision::Steer => "steer",
         }
     }
 }
@@ -218,12 +207,17 @@ pub enum Flown {
         /// How much of it was flown, metres.
         length: f64,
     },
-    /// A full-rate turn while no plan existed.
+    /// A turn (at the full rate while no plan existed, or steered).
     Turning {
         /// The arc flown.
         arc: Arc,
         /// Heading at its start, radians.
         heading: f64,
+    },
+    /// Straight flight a planner steered (curvature 0).
+    Straight {
+        /// The line flown.
+        line: Line,
     },
 }
 
@@ -238,8 +232,6 @@ pub struct FlightLog {
     pub flown: Vec<Flown>,
     /// Every replan, with its estimate and avoidance circles.
     pub replans: Vec<ReplanEvent>,
-    /// The known-map path the known planner flew (the known baseline only).
-    pub known_path: Option<Path>,
     /// Every path the planner handed the flight loop, the first one at time 0.
     pub plans: Vec<PlannedPath>,
     /// The final pose.
@@ -254,6 +246,7 @@ impl FlightLog {
             match piece {
                 Flown::Planned { path, length } => path.pieces(0.0, *length).for_each(|(s, _)| out.push(s)),
                 Flown::Turning { arc, .. } => out.push(Segment::Arc(*arc)),
+                Flown::Straight { line } => out.push(Segment::Line(*line)),
             }
         }
         out
@@ -268,15 +261,17 @@ impl FlightLog {
 /// What the vehicle is doing.
 enum Mode {
     Follow { path: Path, s: f64 },
-    Turn { arc: Arc, heading: f64 },
+    Arc { arc: Arc, heading: f64 },
+    Straight { line: Line },
 }
 
-/// One episode, step by step.
-pub struct Flight<'w> {
+/// One episode, step by step, flown by planner `P` (any [`Planner`]; the built-in
+/// ones come boxed from [`crate::PlannerChoice`]).
+pub struct Flight<'w, P: Planner> {
     world: &'w World,
-    config: FlightConfig,
+    setup: FlightSetup,
     sensor: RangeSensor,
-    planner: Option<OnlinePlanner>,
+    planner: P,
     pose: Pose,
     time: f64,
     ticks: u64,
@@ -286,76 +281,68 @@ pub struct Flight<'w> {
     flown: Vec<Flown>,
     metrics: Metrics,
     last_turn: Option<Turn>,
-    known_path: Option<Path>,
     plans: Vec<PlannedPath>,
     timing: Timing,
     tick: Tick,
     done: Option<Outcome>,
-    /// Per-tick buffers, allocated once.
+    /// Per-tick buffer, allocated once.
     readings: Vec<sensor::Reading>,
-    hits: Vec<(geometry::DVec2, f64)>,
 }
 
-impl<'w> Flight<'w> {
-    /// Starts an episode. The initial path is the Dubins shortest path for the online
-    /// planner (it knows no obstacle yet) and the known-map path for the known one.
+impl<'w, P: Planner> Flight<'w, P> {
+    /// Starts an episode flown by `planner`, which gives the first path.
     ///
     /// # Errors
-    /// [`ConfigError`] for an invalid config; an invalid pose is reported as
-    /// [`ConfigError::Pose`].
-    pub fn new(world: &'w World, start: Pose, goal: Pose, config: FlightConfig) -> Result<Flight<'w>, ConfigError> {
-        config.validate()?;
-        let sensor = RangeSensor::new(config.sensor)?;
-        let v = config.vehicle;
+    /// [`ConfigError`] for an invalid setup or pose.
+    pub fn with_planner(
+        world: &'w World,
+        start: Pose,
+        goal: Pose,
+        setup: FlightSetup,
+        mut planner: P,
+    ) -> Result<Flight<'w, P>, ConfigError> {
+        setup.validate()?;
+        for p in [start, goal] {
+            p.validate().map_err(|e| ConfigError::Pose(crate::PlanError::Invalid(e)))?;
+        }
+        let sensor = RangeSensor::new(setup.sensor)?;
+        let v = setup.vehicle;
         let straight_time = start.position.distance(goal.position) / v.speed;
-        let max_time = config.max_time.unwrap_or(10.0 * straight_time.max(1.0 / config.sensor_rate));
-        let bad_pose = ConfigError::Pose;
+        let max_time = setup.max_time.unwrap_or(10.0 * straight_time.max(1.0 / setup.sensor_rate));
         let clock = Instant::now();
-        let (planner, path, known_path, done) = match config.planner {
-            PlannerChoice::Online(c) => {
-                let path = geometry::DubinsPath::shortest(start, goal, v.turn_radius)
-                    .map_err(|e| bad_pose(PlanError::Invalid(e)))?
-                    .to_path();
-                (Some(OnlinePlanner::new(c, v.turn_radius, goal)), path, None, None)
-            }
-            PlannerChoice::Known { clearance } => {
-                let circles =
-                    avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), clearance, v.turn_radius);
-                match TangentGraph::new().plan(start, goal, v.turn_radius, &circles) {
-                    Ok(p) => (None, p.clone(), Some(p), None),
-                    Err(PlanError::NoPath) => (None, Path::new(start.heading, []), None, Some(Outcome::Timeout)),
-                    Err(e) => return Err(bad_pose(e)),
-                }
-            }
-        };
+        let begin = planner.begin(start, goal);
         let mut timing = Timing::default();
         timing.add(clock.elapsed().as_secs_f64() * 1e6, true);
+        let (path, done) = match begin {
+            Begin::Follow(path) => {
+                let done = path.is_empty().then_some(Outcome::Success);
+                (path, done)
+            }
+            Begin::NoPath => (Path::new(start.heading, []), Some(Outcome::Timeout)),
+        };
         let metrics = Metrics {
             flown_length: 0.0,
-            // A known-map planner with no path: one plan, infeasible.
-            replans: u32::from(done.is_some()),
-            infeasible_replans: u32::from(done.is_some()),
+            replans: 0,
+            infeasible_replans: 0,
             detections: 0,
             min_clearance: world.clearance(start.position).map_or(f64::INFINITY, |(_, c)| c.max(0.0)),
             flight_time: 0.0,
         };
-        let done = done.or_else(|| (path.is_empty()).then_some(Outcome::Success));
         let plans = vec![PlannedPath { time: 0.0, path: path.clone() }];
         Ok(Flight {
             world,
-            config,
+            setup,
             sensor,
             planner,
             pose: start,
             time: 0.0,
             ticks: 0,
-            dt: 1.0 / config.sensor_rate,
+            dt: 1.0 / setup.sensor_rate,
             max_time,
             mode: Mode::Follow { path, s: 0.0 },
             flown: Vec::new(),
             metrics,
             last_turn: None,
-            known_path,
             plans,
             timing,
             tick: Tick {
@@ -370,8 +357,7 @@ impl<'w> Flight<'w> {
                 decision: None,
             },
             done,
-            readings: Vec::with_capacity(config.sensor.rays as usize),
-            hits: Vec::with_capacity(config.sensor.rays as usize),
+            readings: Vec::with_capacity(setup.sensor.rays as usize),
         })
     }
 
@@ -385,9 +371,9 @@ impl<'w> Flight<'w> {
         self.done
     }
 
-    /// The online planner, for inspecting its state between ticks.
-    pub fn online_planner(&self) -> Option<&OnlinePlanner> {
-        self.planner.as_ref()
+    /// The planner, for inspecting its state between ticks.
+    pub fn planner(&self) -> &P {
+        &self.planner
     }
 
     /// What the last tick did.
@@ -417,56 +403,77 @@ impl<'w> Flight<'w> {
         }
         self.tick.time = self.time;
         self.tick.pose = self.pose;
-        if self.planner.is_some() {
-            self.sense_and_decide(rng);
-        }
+        self.sense_and_decide(rng);
         self.fly();
         self.done
     }
 
-    /// Senses, lets the online planner decide, and acts on the decision.
+    /// Senses (if the planner does), lets the planner decide, and acts on the decision.
     fn sense_and_decide<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let Some(planner) = &mut self.planner else { return };
-        self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
-        self.hits.clear();
-        self.hits.extend(self.readings.iter().map(|r| (r.hit.point, r.hit.distance)));
-        let (replans, detections) = (planner.replans(), planner.detections());
+        let senses = self.planner.senses();
+        if senses {
+            self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+        } else {
+            self.readings.clear();
+        }
+        let before = self.planner.counters();
+        let observation =
+            Observation { time: self.time, pose: self.pose, hits: &self.readings, turn_flown: self.last_turn };
         let clock = Instant::now();
-        let decision = planner.tick(self.time, self.pose, &self.hits, self.last_turn);
+        let decision = self.planner.tick(&observation);
         let micros = clock.elapsed().as_secs_f64() * 1e6;
         let planned = !matches!(decision, Decision::Keep);
         self.timing.add(micros, planned);
+        let after = self.planner.counters();
+        let note = self.planner.note();
         let t = &mut self.tick;
-        t.hit_distance = self.hits.iter().map(|h| h.1).min_by(f64::total_cmp);
-        t.detections = planner.detections() - detections;
-        t.replan = planner.replans() > replans;
-        t.track = (!planner.track().points.is_empty()).then_some(planner.track().id);
-        t.estimate = planner.current_estimate().filter(|_| planned).map(|(e, _)| e.circle);
-        t.avoidance_radius = planner.avoided_circles().first().filter(|_| planned).map(|c| c.radius);
-        t.decision = Some(match &decision {
+        t.hit_distance = self.readings.iter().map(|r| r.hit.distance).min_by(f64::total_cmp);
+        t.detections = after.detections - before.detections;
+        t.replan = after.replans > before.replans;
+        t.track = note.track;
+        t.estimate = note.estimate.filter(|_| planned);
+        t.avoidance_radius = note.avoidance_radius.filter(|_| planned);
+        t.decision = senses.then_some(match &decision {
             Decision::Keep => TickDecision::Keep,
             Decision::Follow(_) => TickDecision::Follow,
             Decision::Turn(Turn::Left) => TickDecision::TurnLeft,
             Decision::Turn(Turn::Right) => TickDecision::TurnRight,
+            Decision::Steer(_) => TickDecision::Steer,
         });
+        self.act(decision);
+    }
+
+    fn act(&mut self, decision: Decision) {
+        let r = self.setup.vehicle.turn_radius;
         match decision {
             Decision::Keep => {}
             Decision::Follow(path) => {
                 self.plans.push(PlannedPath { time: self.time, path: path.clone() });
                 self.switch(Mode::Follow { path, s: 0.0 });
             }
-            Decision::Turn(turn) => {
-                if !matches!(&self.mode, Mode::Turn { arc, .. } if arc.circle.turn == turn) {
-                    let circle = DirectedCircle::through(
-                        self.pose.position,
-                        self.pose.direction(),
-                        self.config.vehicle.turn_radius,
-                        turn,
-                    );
-                    let arc = Arc { circle, start_direction: self.pose.direction(), sweep: 0.0 };
-                    self.switch(Mode::Turn { arc, heading: self.pose.heading });
+            Decision::Turn(turn) => self.steer_arc(r, turn),
+            Decision::Steer(k) => {
+                let k = k.clamp(-1.0 / r, 1.0 / r);
+                if k == 0.0 || !k.is_finite() {
+                    if !matches!(&self.mode, Mode::Straight { .. }) {
+                        let line = Line { start: self.pose.position, direction: self.pose.direction(), length: 0.0 };
+                        self.switch(Mode::Straight { line });
+                    }
+                } else {
+                    self.steer_arc(1.0 / k.abs(), if k > 0.0 { Turn::Left } else { Turn::Right });
                 }
             }
+        }
+    }
+
+    /// Turns on a circle of `radius` metres, continuing the current arc if it is that
+    /// one.
+    fn steer_arc(&mut self, radius: f64, turn: Turn) {
+        let same = |arc: &Arc| arc.circle.turn == turn && arc.circle.radius.to_bits() == radius.to_bits();
+        if !matches!(&self.mode, Mode::Arc { arc, .. } if same(arc)) {
+            let circle = DirectedCircle::through(self.pose.position, self.pose.direction(), radius, turn);
+            let arc = Arc { circle, start_direction: self.pose.direction(), sweep: 0.0 };
+            self.switch(Mode::Arc { arc, heading: self.pose.heading });
         }
     }
 
@@ -478,29 +485,23 @@ impl<'w> Flight<'w> {
                     self.flown.push(Flown::Planned { path, length: s });
                 }
             }
-            Mode::Turn { arc, heading } => {
+            Mode::Arc { arc, heading } => {
                 if arc.sweep > 0.0 {
                     self.flown.push(Flown::Turning { arc, heading });
+                }
+            }
+            Mode::Straight { line } => {
+                if line.length > 0.0 {
+                    self.flown.push(Flown::Straight { line });
                 }
             }
         }
     }
 
-    fn fly(&mut self) {
-        let v = self.config.vehicle;
-        let step = v.speed * self.dt;
-        let (world, body) = (self.world, v.body_radius);
-        let mut collided = false;
-        let mut clearance = self.metrics.min_clearance;
-        // One exact query per piece gives both the clearance and the collision.
-        let contact = body.max(sensor::CONTACT_EPS);
-        let mut check = |segment: &Segment| {
-            if let Some((_, d)) = world.segment_clearance(segment) {
-                clearance = clearance.min(d);
-                collided |= d < contact;
-            }
-        };
-        let (advanced, finished) = match &mut self.mode {
+    /// Flies one tick of the current mode: returns the metres advanced and whether the
+    /// goal was reached; `check` sees every piece flown.
+    fn advance(&mut self, step: f64, check: &mut impl FnMut(&Segment)) -> (f64, bool) {
+        match &mut self.mode {
             Mode::Follow { path, s } => {
                 // Snapped to the end, so that round-off never leaves a sliver of path
                 // (and an extra tick) before the goal.
@@ -515,7 +516,7 @@ impl<'w> Flight<'w> {
                 self.pose = path.pose_at(*s).unwrap_or(self.pose);
                 (advance, finishing)
             }
-            Mode::Turn { arc, heading } => {
+            Mode::Arc { arc, heading } => {
                 let start = arc.length();
                 arc.sweep += step / arc.circle.radius;
                 let piece = Segment::Arc(*arc).slice(start, arc.length());
@@ -525,7 +526,32 @@ impl<'w> Flight<'w> {
                 self.last_turn = Some(arc.circle.turn);
                 (step, false)
             }
+            Mode::Straight { line } => {
+                let from = line.end();
+                line.length += step;
+                check(&Segment::Line(Line { start: from, direction: line.direction, length: step }));
+                self.pose = Pose::from_position(line.end(), self.pose.heading);
+                self.last_turn = None;
+                (step, false)
+            }
+        }
+    }
+
+    fn fly(&mut self) {
+        let v = self.setup.vehicle;
+        let step = v.speed * self.dt;
+        let (world, body) = (self.world, v.body_radius);
+        let mut collided = false;
+        let mut clearance = self.metrics.min_clearance;
+        // One exact query per piece gives both the clearance and the collision.
+        let contact = body.max(sensor::CONTACT_EPS);
+        let mut check = |segment: &Segment| {
+            if let Some((_, d)) = world.segment_clearance(segment) {
+                clearance = clearance.min(d);
+                collided |= d < contact;
+            }
         };
+        let (advanced, finished) = self.advance(step, &mut check);
         self.metrics.min_clearance = clearance;
         self.metrics.flown_length += advanced;
         // Time from the tick count, not a running sum, so that the association window
@@ -550,22 +576,19 @@ impl<'w> Flight<'w> {
     /// The log of the episode so far (complete once it has ended).
     pub fn into_log(mut self) -> FlightLog {
         self.switch(Mode::Follow { path: Path::default(), s: 0.0 });
-        let (replans, metrics) = match self.planner {
-            Some(p) => {
-                let mut m = self.metrics;
-                m.replans = p.replans();
-                m.infeasible_replans = p.infeasible_replans();
-                m.detections = p.detections();
-                (p.events().to_vec(), m)
-            }
-            None => (Vec::new(), self.metrics),
+        let c = self.planner.counters();
+        let metrics = Metrics {
+            replans: c.replans,
+            infeasible_replans: c.infeasible_replans,
+            detections: c.detections,
+            flight_time: self.time,
+            ..self.metrics
         };
         FlightLog {
             outcome: self.done.unwrap_or(Outcome::Timeout),
-            metrics: Metrics { flight_time: self.time, ..metrics },
+            metrics,
             flown: self.flown,
-            replans,
-            known_path: self.known_path,
+            replans: self.planner.events().to_vec(),
             plans: self.plans,
             end: self.pose,
         }
@@ -577,43 +600,4 @@ impl<'w> Flight<'w> {
 /// step 6); `None` if it flew only straight.
 pub fn turn_flown(path: &Path, from: f64, to: f64) -> Option<Turn> {
     path.pieces(from, to).filter(|(piece, _)| piece.length() > 0.0).filter_map(|(piece, _)| piece.turn()).last()
-}
-
-/// Flies one whole episode.
-///
-/// # Errors
-/// As [`Flight::new`].
-pub fn fly<R: Rng + ?Sized>(
-    world: &World,
-    start: Pose,
-    goal: Pose,
-    config: FlightConfig,
-    rng: &mut R,
-) -> Result<FlightLog, ConfigError> {
-    fly_observed(world, start, goal, config, rng, |_| {}).map(|(log, _)| log)
-}
-
-/// Flies one whole episode, calling `observe` after every tick, and returns its log
-/// and the planner's compute time.
-///
-/// # Errors
-/// As [`Flight::new`].
-pub fn fly_observed<R: Rng + ?Sized>(
-    world: &World,
-    start: Pose,
-    goal: Pose,
-    config: FlightConfig,
-    rng: &mut R,
-    mut observe: impl FnMut(&Flight<'_>),
-) -> Result<(FlightLog, Timing), ConfigError> {
-    let mut flight = Flight::new(world, start, goal, config)?;
-    loop {
-        let done = flight.step(rng).is_some();
-        observe(&flight);
-        if done {
-            break;
-        }
-    }
-    let timing = flight.timing();
-    Ok((flight.into_log(), timing))
 }

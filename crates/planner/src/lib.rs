@@ -5,8 +5,12 @@
 //!   replan of the online planner calls.
 //! - [`OnlinePlanner`]: the paper's dynamic algorithm with its obstacle track,
 //!   association window, growing estimates, optional circle fits and memory.
+//! - [`Planner`]: the one interface the flight loop drives every planner through
+//!   (begin, then per tick an [`Observation`] in and a [`Decision`] out); the built-in
+//!   planners ([`OnlinePlanner`], [`KnownPlanner`]) are chosen by [`PlannerChoice`].
 //! - [`Flight`] and [`fly`]: one episode, flown exactly along the planned path by
-//!   arc length, with exact swept collision checks, to a [`FlightLog`].
+//!   arc length, with exact swept collision checks, to a [`FlightLog`]. The flight loop
+//!   names no planner.
 //!
 //! This crate knows nothing of files or plots; the runner owns all I/O.
 
@@ -14,8 +18,10 @@ mod error;
 mod estimator;
 mod flight;
 mod grid;
+mod interface;
 mod names;
 mod online;
+mod planners;
 mod tangent_graph;
 
 pub use error::{ConfigError, ConfigField, PlanError};
@@ -24,13 +30,13 @@ pub use estimator::{
     with_radius,
 };
 pub use flight::{
-    Flight, FlightConfig, FlightLog, Flown, Metrics, Outcome, PlannedPath, PlannerChoice, Tick, TickDecision, Timing,
-    Vehicle, fly, fly_observed, turn_flown,
+    Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Tick, TickDecision, Timing, Vehicle,
+    turn_flown,
 };
+pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 pub use names::{Named, UnknownName};
-pub use online::{
-    Decision, GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent,
-};
+pub use online::{GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent};
+pub use planners::{FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 
 /// serde, for the `impl_named!` macro (the `serde` feature).
 #[cfg(feature = "serde")]

@@ -3,10 +3,11 @@
 //! that a detection falls outside triggers a replan around it with the known-map
 //! planner.
 
-use geometry::{Circle, DVec2, Path, Pose, Turn};
+use geometry::{Circle, DVec2, Pose, Turn};
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::estimator::{Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
+use crate::interface::Decision;
 use crate::names::Named;
 use crate::tangent_graph::TangentGraph;
 
@@ -113,17 +114,6 @@ pub struct ObstacleTrack {
     pub id: u32,
 }
 
-/// What the flight loop should do after a tick.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Decision {
-    /// Keep flying the current path (or keep turning, if turning).
-    Keep,
-    /// Fly this new path from the current pose.
-    Follow(Path),
-    /// No plan exists: turn at the full rate this way.
-    Turn(Turn),
-}
-
 /// Why the planner plans.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Plan {
@@ -170,6 +160,8 @@ pub struct OnlinePlanner {
     infeasible: u32,
     detections: u32,
     events: Vec<ReplanEvent>,
+    /// The [`crate::Planner`] interface's hits as (point, distance), reused.
+    pub(crate) hit_buffer: Vec<(DVec2, f64)>,
 }
 
 impl OnlinePlanner {
@@ -192,7 +184,13 @@ impl OnlinePlanner {
             infeasible: 0,
             detections: 0,
             events: Vec::new(),
+            hit_buffer: Vec::new(),
         }
+    }
+
+    /// The minimum turning radius it plans for, metres.
+    pub fn turn_radius(&self) -> f64 {
+        self.turn_radius
     }
 
     /// Replans counted so far (every estimate that triggered a plan, feasible or not).

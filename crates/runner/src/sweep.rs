@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use geometry::{Path, Pose};
-use planner::{Flight, FlightLog, Outcome, TangentGraph, Timing, avoidance_circles, fly_observed};
+use planner::{Flight, FlightLog, Outcome, Planner, TangentGraph, Timing, avoidance_circles, fly_observed};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -126,11 +126,11 @@ fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, referenc
 /// # Errors
 /// A flight configuration the planner refuses (the loader validated it, so this is a
 /// defect, reported rather than panicking).
-pub fn fly_episode(
+pub fn fly_episode<'w>(
     experiment: &Experiment,
     episode: EpisodeId,
-    world: &World,
-    observe: impl FnMut(&Flight<'_>),
+    world: &'w World,
+    observe: impl FnMut(&Flight<'w, Box<dyn Planner + 'w>>),
 ) -> Result<Episode, String> {
     let cell = &experiment.cells[episode.cell];
     let (start, goal) = (experiment.start, experiment.goal);

@@ -33,12 +33,14 @@ fn goal() -> Pose {
 /// avoidance circle it plans around; the goal guard holds.
 fn fly_checked(world: &World, config: FlightConfig) -> FlightLog {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut flight = Flight::new(world, start(), goal(), config).unwrap();
-    let mut seen = 0;
     let r = config.vehicle.turn_radius;
     let PlannerChoice::Online(online) = config.planner else { panic!("online only") };
+    // The planner itself, not boxed, so that its state can be read between ticks.
+    let planner = planner::OnlinePlanner::new(online, r, goal());
+    let mut flight = Flight::with_planner(world, start(), goal(), config.setup(), planner).unwrap();
+    let mut seen = 0;
     while flight.step(&mut rng).is_none() {
-        let planner = flight.online_planner().unwrap();
+        let planner = flight.planner();
         for event in &planner.events()[seen..] {
             let e = event.estimate;
             assert!(e.contains_all(&planner.track().points), "estimate misses a track point at t = {}", event.time);
@@ -128,7 +130,9 @@ fn known_map_baseline_flies_its_path() {
     };
     let log = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
     assert_eq!(log.outcome, Outcome::Success);
-    let known = log.known_path.as_ref().unwrap().length();
+    // The known planner flies its first and only plan.
+    assert_eq!(log.plans.len(), 1);
+    let known = log.plans[0].path.length();
     assert!((log.metrics.flown_length - known).abs() < 1e-9, "{} vs {known}", log.metrics.flown_length);
 }
 

@@ -1,0 +1,103 @@
+//! The one interface the flight loop drives every planner through (SPEC §3.4).
+//!
+//! At the start the loop asks the planner for its first path ([`Planner::begin`]); then,
+//! at each sensor tick, it gives it an [`Observation`] (time, pose, the sensor's hits and
+//! the turn flown during the last tick) and flies what the planner answers for one tick
+//! ([`Decision`]): keep doing what it does, follow a new path, turn at the full rate, or
+//! steer at a curvature `k` with `|k| <= 1/r`. The planner reports its counters and, for
+//! traces, a note on what it did. The loop knows no planner by name.
+
+use geometry::{Circle, Path, Pose, Turn};
+use sensor::Reading;
+
+use crate::online::ReplanEvent;
+
+/// What the planner sees at one tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Seconds since the start (from the tick count, so it does not drift).
+    pub time: f64,
+    /// The vehicle's pose.
+    pub pose: Pose,
+    /// The sensor's hits this tick, in ray order (at most one for the paper's ray).
+    pub hits: &'a [Reading],
+    /// How the vehicle turned during the last tick: the last arc it flew within that
+    /// tick, even if a straight piece followed it (`None`: straight only).
+    pub turn_flown: Option<Turn>,
+}
+
+/// What the vehicle does next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decision {
+    /// Keep doing what it does: the current path, turn or steering.
+    Keep,
+    /// Fly this new path from the current pose (its curvature must not exceed 1/r).
+    Follow(Path),
+    /// Turn at the full rate (curvature 1/r) this way.
+    Turn(Turn),
+    /// Steer at `curvature` (1/m, positive to the left) for one tick; the flight loop
+    /// clamps it to `[-1/r, 1/r]`.
+    Steer(f64),
+}
+
+/// How an episode begins.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Begin {
+    /// Fly this path from the start pose.
+    Follow(Path),
+    /// There is no path at all: the episode ends at once (as a timeout).
+    NoPath,
+}
+
+/// A planner's counters, for `episodes.csv`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Plans made because of something sensed (feasible or not).
+    pub replans: u32,
+    /// Those that found no path.
+    pub infeasible_replans: u32,
+    /// Hits the planner acted on (for the online planner, within the safe distance).
+    pub detections: u32,
+}
+
+/// What a planner did at the last tick, for traces (all optional).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TickNote {
+    /// The obstacle track it is following, if it has tracks.
+    pub track: Option<u32>,
+    /// The estimate it planned around this tick.
+    pub estimate: Option<Circle>,
+    /// That estimate's avoidance radius, as used, metres.
+    pub avoidance_radius: Option<f64>,
+}
+
+/// An avoidance planner the flight loop can fly.
+///
+/// A planner is made for one episode (it may keep any state) and must allocate nothing
+/// on ticks where it only keeps flying.
+pub trait Planner {
+    /// The first path, from `start` to `goal`.
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin;
+
+    /// Whether the flight loop should read the sensor for it (a planner that knows the
+    /// map does not need to).
+    fn senses(&self) -> bool {
+        true
+    }
+
+    /// One tick: what to fly next.
+    fn tick(&mut self, observation: &Observation<'_>) -> Decision;
+
+    /// Its counters so far.
+    fn counters(&self) -> Counters;
+
+    /// Its replans so far, with their estimates (for plots; empty if it has none).
+    fn events(&self) -> &[ReplanEvent] {
+        &[]
+    }
+
+    /// What it did at the last tick (for traces).
+    fn note(&self) -> TickNote {
+        TickNote::default()
+    }
+}

@@ -1,0 +1,260 @@
+//! The built-in planners behind the [`Planner`] interface, chosen by configuration
+//! ([`PlannerChoice`]), and the one-call flight ([`fly`]).
+//!
+//! - [`OnlinePlanner`]: the paper's algorithm (and, with `growth = 1`, the fixed-radius
+//!   baseline);
+//! - [`KnownPlanner`]: the known-map planner on the true obstacles' enclosing circles,
+//!   flown without sensing: the upper bound of quality.
+
+use geometry::{DubinsPath, Pose};
+use rand::Rng;
+use sensor::{SensorConfig, World};
+
+use crate::error::{ConfigError, ConfigField, check_non_negative};
+use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
+use crate::interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
+use crate::online::{OnlineConfig, OnlinePlanner, ReplanEvent};
+use crate::tangent_graph::{TangentGraph, avoidance_circles};
+
+/// Which built-in planner flies an episode, and its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlannerChoice {
+    /// The paper's online planner (or, with `growth = 1`, the fixed-radius baseline).
+    Online(OnlineConfig),
+    /// The known-map planner with the true obstacles' enclosing circles, each
+    /// inflated by `clearance`: the upper bound of quality.
+    Known {
+        /// Inflation of each enclosing circle, metres.
+        clearance: f64,
+    },
+}
+
+impl PlannerChoice {
+    /// Checks the parameters (`sensor_range` for the rule `safe_distance <= D_sens`).
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self, sensor_range: f64) -> Result<(), ConfigError> {
+        match self {
+            PlannerChoice::Online(c) => c.validate(sensor_range),
+            PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance),
+        }
+    }
+
+    /// The planner for one episode in `world` towards `goal`, for `vehicle`. The choice
+    /// must have been validated.
+    pub fn build<'w>(&self, world: &'w World, vehicle: &Vehicle, goal: Pose) -> Box<dyn Planner + 'w> {
+        match *self {
+            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, vehicle.turn_radius, goal)),
+            PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, vehicle.turn_radius)),
+        }
+    }
+}
+
+/// Everything an episode needs besides the world and the poses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightConfig {
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The sensor.
+    pub sensor: SensorConfig,
+    /// Sensor ticks per second; the time step is its inverse.
+    pub sensor_rate: f64,
+    /// The planner.
+    pub planner: PlannerChoice,
+    /// Time limit, seconds; `None`: ten times the straight-line time.
+    pub max_time: Option<f64>,
+}
+
+impl FlightConfig {
+    /// The setup without the planner.
+    pub fn setup(&self) -> FlightSetup {
+        FlightSetup {
+            vehicle: self.vehicle,
+            sensor: self.sensor,
+            sensor_rate: self.sensor_rate,
+            max_time: self.max_time,
+        }
+    }
+
+    /// Checks every field and the rules between them.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.setup().validate()?;
+        self.planner.validate(self.sensor.range)
+    }
+}
+
+impl<'w> Flight<'w, Box<dyn Planner + 'w>> {
+    /// Starts an episode with a built-in planner.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an invalid config or pose.
+    pub fn new(world: &'w World, start: Pose, goal: Pose, config: FlightConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let planner = config.planner.build(world, &config.vehicle, goal);
+        Flight::with_planner(world, start, goal, config.setup(), planner)
+    }
+}
+
+impl<P: Planner + ?Sized> Planner for Box<P> {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        (**self).begin(start, goal)
+    }
+
+    fn senses(&self) -> bool {
+        (**self).senses()
+    }
+
+    fn tick(&mut self, observation: &Observation<'_>) -> Decision {
+        (**self).tick(observation)
+    }
+
+    fn counters(&self) -> Counters {
+        (**self).counters()
+    }
+
+    fn events(&self) -> &[ReplanEvent] {
+        (**self).events()
+    }
+
+    fn note(&self) -> TickNote {
+        (**self).note()
+    }
+}
+
+/// The known-map planner flown as a planner: plans once on the true obstacles'
+/// enclosing circles and flies that path without sensing.
+#[derive(Debug)]
+pub struct KnownPlanner {
+    circles: Vec<geometry::Circle>,
+    turn_radius: f64,
+    found: bool,
+}
+
+impl KnownPlanner {
+    /// For `world`, each obstacle's enclosing circle inflated by `clearance` metres
+    /// (and to at least `turn_radius`).
+    pub fn new(world: &World, clearance: f64, turn_radius: f64) -> KnownPlanner {
+        let circles = avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), clearance, turn_radius);
+        KnownPlanner { circles, turn_radius, found: true }
+    }
+}
+
+impl Planner for KnownPlanner {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        match TangentGraph::new().plan(start, goal, self.turn_radius, &self.circles) {
+            Ok(path) => Begin::Follow(path),
+            Err(_) => {
+                self.found = false;
+                Begin::NoPath
+            }
+        }
+    }
+
+    fn senses(&self) -> bool {
+        false
+    }
+
+    fn tick(&mut self, _: &Observation<'_>) -> Decision {
+        Decision::Keep
+    }
+
+    /// One plan, infeasible, when there is no path; none otherwise.
+    fn counters(&self) -> Counters {
+        let missed = u32::from(!self.found);
+        Counters { replans: missed, infeasible_replans: missed, detections: 0 }
+    }
+}
+
+impl Planner for OnlinePlanner {
+    /// The Dubins shortest path: it knows no obstacle yet.
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        match DubinsPath::shortest(start, goal, self.turn_radius()) {
+            Ok(p) => Begin::Follow(p.to_path()),
+            Err(_) => Begin::NoPath,
+        }
+    }
+
+    fn tick(&mut self, o: &Observation<'_>) -> Decision {
+        let mut hits = std::mem::take(&mut self.hit_buffer);
+        hits.clear();
+        hits.extend(o.hits.iter().map(|r| (r.hit.point, r.hit.distance)));
+        let decision = OnlinePlanner::tick(self, o.time, o.pose, &hits, o.turn_flown);
+        self.hit_buffer = hits;
+        decision
+    }
+
+    fn counters(&self) -> Counters {
+        Counters {
+            replans: self.replans(),
+            infeasible_replans: self.infeasible_replans(),
+            detections: self.detections(),
+        }
+    }
+
+    fn events(&self) -> &[ReplanEvent] {
+        OnlinePlanner::events(self)
+    }
+
+    fn note(&self) -> TickNote {
+        let track = self.track();
+        TickNote {
+            track: (!track.points.is_empty()).then_some(track.id),
+            estimate: self.current_estimate().map(|(e, _)| e.circle),
+            avoidance_radius: self.avoided_circles().first().map(|c| c.radius),
+        }
+    }
+}
+
+/// Flies one whole episode with a built-in planner.
+///
+/// # Errors
+/// As [`Flight::new`].
+pub fn fly<R: Rng + ?Sized>(
+    world: &World,
+    start: Pose,
+    goal: Pose,
+    config: FlightConfig,
+    rng: &mut R,
+) -> Result<FlightLog, ConfigError> {
+    fly_observed(world, start, goal, config, rng, |_| {}).map(|(log, _)| log)
+}
+
+/// Flies one whole episode with a built-in planner, calling `observe` after every
+/// tick, and returns its log and the planner's compute time.
+///
+/// # Errors
+/// As [`Flight::new`].
+pub fn fly_observed<'w, R: Rng + ?Sized>(
+    world: &'w World,
+    start: Pose,
+    goal: Pose,
+    config: FlightConfig,
+    rng: &mut R,
+    observe: impl FnMut(&Flight<'w, Box<dyn Planner + 'w>>),
+) -> Result<(FlightLog, Timing), ConfigError> {
+    fly_planner(Flight::new(world, start, goal, config)?, rng, observe)
+}
+
+/// Flies `flight` (any planner) to its end, calling `observe` after every tick.
+///
+/// # Errors
+/// None today; the `Result` leaves room for planners that can fail.
+pub fn fly_planner<'w, P: Planner, R: Rng + ?Sized>(
+    mut flight: Flight<'w, P>,
+    rng: &mut R,
+    mut observe: impl FnMut(&Flight<'w, P>),
+) -> Result<(FlightLog, Timing), ConfigError> {
+    loop {
+        let done = flight.step(rng).is_some();
+        observe(&flight);
+        if done {
+            break;
+        }
+    }
+    let timing = flight.timing();
+    Ok((flight.into_log(), timing))
+}
