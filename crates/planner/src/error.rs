@@ -48,6 +48,14 @@ pub enum ConfigField {
     Sensor(SensorField),
     /// The start or goal pose.
     Pose,
+    /// A grid's cell size.
+    Resolution,
+    /// A search's node limit.
+    NodeLimit,
+    /// The boundary follower's standoff.
+    Standoff,
+    /// The sensor's fan (a planner that needs more than one ray).
+    Rays,
 }
 
 impl ConfigField {
@@ -73,6 +81,10 @@ impl ConfigField {
             ConfigField::Sensor(SensorField::Dropout) => "dropout",
             ConfigField::Sensor(_) => "sensor",
             ConfigField::Pose => "pose",
+            ConfigField::Resolution => "resolution",
+            ConfigField::NodeLimit => "node_limit",
+            ConfigField::Standoff => "standoff",
+            ConfigField::Rays => "rays",
         }
     }
 }

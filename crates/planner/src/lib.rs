@@ -14,16 +14,21 @@
 //!
 //! This crate knows nothing of files or plots; the runner owns all I/O.
 
+mod bug;
 mod error;
 mod estimator;
 mod flight;
 mod grid;
+mod grid_planner;
+mod hybrid_astar;
 mod interface;
 mod names;
+mod occupancy;
 mod online;
 mod planners;
 mod tangent_graph;
 
+pub use bug::{BugConfig, BugPlanner};
 pub use error::{ConfigError, ConfigField, PlanError};
 pub use estimator::{
     CoreKind, Estimate, EstimatorConfig, FIT_MIN_OFFSET, FIT_MIN_SPACING, Fit, Sighting, TrackPoints, estimate,
@@ -33,8 +38,11 @@ pub use flight::{
     Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Tick, TickDecision, Timing, Vehicle,
     turn_flown,
 };
+pub use grid_planner::{GridConfig, GridPlanner, KnownGridPlanner};
+pub use hybrid_astar::{HybridAStar, HybridConfig};
 pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 pub use names::{Named, UnknownName};
+pub use occupancy::OccupancyGrid;
 pub use online::{GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent};
 pub use planners::{FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 

@@ -10,8 +10,10 @@ use geometry::{DubinsPath, Pose};
 use rand::Rng;
 use sensor::{SensorConfig, World};
 
+use crate::bug::{BugConfig, BugPlanner};
 use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
+use crate::grid_planner::{GridConfig, GridPlanner, KnownGridPlanner};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 use crate::online::{OnlineConfig, OnlinePlanner, ReplanEvent};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
@@ -27,6 +29,12 @@ pub enum PlannerChoice {
         /// Inflation of each enclosing circle, metres.
         clearance: f64,
     },
+    /// Boundary following ([`BugPlanner`]).
+    Bug(BugConfig),
+    /// Occupancy grid and hybrid A* ([`GridPlanner`]).
+    Grid(GridConfig),
+    /// Hybrid A* on the true map ([`KnownGridPlanner`]): the second reference.
+    KnownGrid(GridConfig),
 }
 
 impl PlannerChoice {
@@ -34,19 +42,31 @@ impl PlannerChoice {
     ///
     /// # Errors
     /// [`ConfigError`] naming the field.
-    pub fn validate(&self, sensor_range: f64) -> Result<(), ConfigError> {
+    pub fn validate(&self, sensor: &SensorConfig) -> Result<(), ConfigError> {
         match self {
-            PlannerChoice::Online(c) => c.validate(sensor_range),
+            PlannerChoice::Online(c) => c.validate(sensor.range),
             PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance),
+            PlannerChoice::Bug(c) => c.validate(sensor.rays, sensor.range),
+            PlannerChoice::Grid(c) | PlannerChoice::KnownGrid(c) => c.validate(),
         }
     }
 
-    /// The planner for one episode in `world` towards `goal`, for `vehicle`. The choice
-    /// must have been validated.
-    pub fn build<'w>(&self, world: &'w World, vehicle: &Vehicle, goal: Pose) -> Box<dyn Planner + 'w> {
+    /// The planner for one episode in `world` from `start` to `goal`, for `vehicle`
+    /// reading `sensor`. The choice must have been validated.
+    pub fn build<'w>(
+        &self,
+        world: &'w World,
+        vehicle: &Vehicle,
+        sensor: &SensorConfig,
+        (start, goal): (Pose, Pose),
+    ) -> Box<dyn Planner + 'w> {
+        let r = vehicle.turn_radius;
         match *self {
-            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, vehicle.turn_radius, goal)),
-            PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, vehicle.turn_radius)),
+            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, r, goal)),
+            PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, r)),
+            PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor.range, sensor.field_of_view)),
+            PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
+            PlannerChoice::KnownGrid(c) => Box::new(KnownGridPlanner::new(world, c, r, start, goal)),
         }
     }
 }
@@ -83,7 +103,7 @@ impl FlightConfig {
     /// [`ConfigError`] naming the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.setup().validate()?;
-        self.planner.validate(self.sensor.range)
+        self.planner.validate(&self.sensor)
     }
 }
 
@@ -94,7 +114,7 @@ impl<'w> Flight<'w, Box<dyn Planner + 'w>> {
     /// [`ConfigError`] for an invalid config or pose.
     pub fn new(world: &'w World, start: Pose, goal: Pose, config: FlightConfig) -> Result<Self, ConfigError> {
         config.validate()?;
-        let planner = config.planner.build(world, &config.vehicle, goal);
+        let planner = config.planner.build(world, &config.vehicle, &config.sensor, (start, goal));
         Flight::with_planner(world, start, goal, config.setup(), planner)
     }
 }

@@ -31,6 +31,16 @@ impl SensorConfig {
         SensorConfig { range, rays: 1, field_of_view: 0.0, noise_std: 0.0, dropout: 0.0 }
     }
 
+    /// The bearing of ray `i` (0-based) relative to the heading, radians: the fan
+    /// spread evenly over the field of view, left of the heading positive.
+    pub fn bearing(&self, i: u32) -> f64 {
+        if self.rays == 1 {
+            0.0
+        } else {
+            -self.field_of_view / 2.0 + self.field_of_view * f64::from(i) / f64::from(self.rays - 1)
+        }
+    }
+
     /// Checks every field's range.
     ///
     /// # Errors
@@ -133,11 +143,7 @@ impl RangeSensor {
         out.clear();
         let c = &self.config;
         for i in 0..c.rays {
-            let bearing = if c.rays == 1 {
-                0.0
-            } else {
-                -c.field_of_view / 2.0 + c.field_of_view * f64::from(i) / f64::from(c.rays - 1)
-            };
+            let bearing = c.bearing(i);
             if let Some(reading) = self.cast(world, pose, bearing, rng) {
                 out.push(reading);
             }

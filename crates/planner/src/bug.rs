@@ -1,0 +1,212 @@
+//! The literature's baseline (SPEC §3.4 `bug`): boundary following for a constant-speed
+//! vehicle with bounded turn rate, the Bug/TangentBug family adapted to Dubins
+//! kinematics after Matveev, Hoy and Savkin's sliding-mode boundary-following law.
+//!
+//! Rules, in SPEC terms (needs a fan sensor):
+//! 1. *To goal:* fly the obstacle-free Dubins path to the goal. A hit within
+//!    `safe_distance` that lies within `standoff` of that path starts boundary
+//!    following, on the side the hit is on (its bearing), remembering the distance to
+//!    the goal there.
+//! 2. *Follow:* `d` is the nearest hit on the obstacle's side (rays of that side and the
+//!    centre ray). The curvature is `k = s · k_max · sat((ḋ + χ (d - standoff)) / v)`
+//!    (`s = +1` with the obstacle on the left, `k_max = 1/r`, `χ = 0.5 /s`): it turns
+//!    towards the boundary when moving away from it or too far, away when closing in
+//!    or too near. A hit straight ahead nearer than `standoff + 2r` turns away at the
+//!    full rate; no hit on that side turns towards it at the full rate (round a corner).
+//! 3. *Leave:* when closer to the goal than where following began and the Dubins path
+//!    from the current pose to the goal keeps `standoff` from every remembered hit
+//!    within `sensor_range`, fly that path (rule 1).
+//!
+//! Each start of following and each leave counts as a replan; hits within
+//! `safe_distance` are its detections.
+
+use geometry::{DVec2, DubinsPath, Path, Pose};
+
+use crate::error::{ConfigError, ConfigField, check_positive};
+use crate::interface::{Begin, Counters, Decision, Observation, Planner};
+
+/// Sliding-surface gain `χ`, 1/s: how fast the distance error is driven to zero.
+const CHI: f64 = 0.5;
+/// Hits remembered for the leave test (a ring buffer).
+const MEMORY: usize = 2048;
+/// The leave test runs every this many ticks.
+const LEAVE_EVERY: u32 = 4;
+/// Progress required to leave, metres closer to the goal than where following began.
+const PROGRESS: f64 = 0.5;
+
+/// The boundary follower's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BugConfig {
+    /// Hits this close are detections and can start following, metres.
+    pub safe_distance: f64,
+    /// Distance held to the boundary, metres.
+    pub standoff: f64,
+}
+
+impl Default for BugConfig {
+    fn default() -> Self {
+        BugConfig { safe_distance: 15.0, standoff: 4.0 }
+    }
+}
+
+impl BugConfig {
+    /// Checks the ranges, the fan (`rays > 1`) and `safe_distance <= sensor_range`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self, rays: u32, sensor_range: f64) -> Result<(), ConfigError> {
+        check_positive(ConfigField::SafeDistance, self.safe_distance)?;
+        check_positive(ConfigField::Standoff, self.standoff)?;
+        if rays < 2 {
+            return Err(ConfigError::OutOfRange {
+                field: ConfigField::Rays,
+                expected: "at least 2 for bug (it follows a boundary with a fan)",
+                value: f64::from(rays),
+            });
+        }
+        if self.safe_distance > sensor_range {
+            return Err(ConfigError::SafeDistanceAboveRange { safe_distance: self.safe_distance, sensor_range });
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Mode {
+    ToGoal,
+    Follow { side: f64, goal_distance: f64 },
+}
+
+/// The boundary follower for one episode.
+#[derive(Debug)]
+pub struct BugPlanner {
+    config: BugConfig,
+    turn_radius: f64,
+    sensor_range: f64,
+    field_of_view: f64,
+    goal: Pose,
+    path: Path,
+    mode: Mode,
+    memory: Vec<DVec2>,
+    next: usize,
+    last: Option<(f64, DVec2, f64)>,
+    ticks: u32,
+    counters: Counters,
+}
+
+impl BugPlanner {
+    /// A follower for a vehicle of `turn_radius` metres with a fan of `field_of_view`
+    /// radians and `sensor_range` metres. The config must have been validated.
+    pub fn new(config: BugConfig, turn_radius: f64, sensor_range: f64, field_of_view: f64) -> BugPlanner {
+        BugPlanner {
+            config,
+            turn_radius,
+            sensor_range,
+            field_of_view,
+            goal: Pose::new(0.0, 0.0, 0.0),
+            path: Path::default(),
+            mode: Mode::ToGoal,
+            memory: Vec::with_capacity(MEMORY),
+            next: 0,
+            last: None,
+            ticks: 0,
+            counters: Counters::default(),
+        }
+    }
+
+    fn remember(&mut self, p: DVec2) {
+        if self.memory.len() < MEMORY {
+            self.memory.push(p);
+        } else {
+            self.memory[self.next] = p;
+            self.next = (self.next + 1) % MEMORY;
+        }
+    }
+
+    fn distance_to_path(path: &Path, p: DVec2) -> f64 {
+        path.segments().iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The Dubins path to the goal, if it keeps the standoff from every remembered hit
+    /// within sensor range.
+    fn clear_path(&self, pose: Pose) -> Option<Path> {
+        let path = DubinsPath::shortest(pose, self.goal, self.turn_radius).ok()?.to_path();
+        let near = self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range);
+        near.into_iter().all(|p| Self::distance_to_path(&path, *p) >= self.config.standoff).then_some(path)
+    }
+
+    fn follow(&mut self, o: &Observation<'_>, side: f64) -> f64 {
+        let k_max = 1.0 / self.turn_radius;
+        let ahead = self.field_of_view / 8.0;
+        let front =
+            o.hits.iter().filter(|r| r.bearing.abs() <= ahead).map(|r| r.hit.distance).fold(f64::INFINITY, f64::min);
+        if front < self.config.standoff + 2.0 * self.turn_radius {
+            return -side * k_max;
+        }
+        let d =
+            o.hits.iter().filter(|r| r.bearing * side >= -ahead).map(|r| r.hit.distance).fold(f64::INFINITY, f64::min);
+        let previous = self.last.replace((o.time, o.pose.position, d));
+        if !d.is_finite() {
+            return side * k_max;
+        }
+        let Some((t0, p0, d0)) = previous.filter(|(t, _, d)| o.time > *t && d.is_finite()) else { return 0.0 };
+        let dt = o.time - t0;
+        let speed = (o.pose.position.distance(p0) / dt).max(1e-9);
+        let e = (d - d0) / dt + CHI * (d - self.config.standoff);
+        side * k_max * (e / speed).clamp(-1.0, 1.0)
+    }
+}
+
+impl Planner for BugPlanner {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        self.goal = goal;
+        match DubinsPath::shortest(start, goal, self.turn_radius) {
+            Ok(p) => {
+                self.path = p.to_path();
+                Begin::Follow(self.path.clone())
+            }
+            Err(_) => Begin::NoPath,
+        }
+    }
+
+    fn tick(&mut self, o: &Observation<'_>) -> Decision {
+        self.ticks += 1;
+        let safe = self.config.safe_distance;
+        for r in o.hits {
+            self.remember(r.hit.point);
+            if r.hit.distance <= safe {
+                self.counters.detections += 1;
+            }
+        }
+        let (goal_distance, side) = match self.mode {
+            Mode::ToGoal => {
+                let on_path = o.hits.iter().find(|r| {
+                    r.hit.distance <= safe && Self::distance_to_path(&self.path, r.hit.point) < self.config.standoff
+                });
+                let Some(r) = on_path else { return Decision::Keep };
+                let side = if r.bearing >= 0.0 { 1.0 } else { -1.0 };
+                let goal_distance = o.pose.position.distance(self.goal.position);
+                self.mode = Mode::Follow { side, goal_distance };
+                self.last = None;
+                self.counters.replans += 1;
+                (goal_distance, side)
+            }
+            Mode::Follow { side, goal_distance } => (goal_distance, side),
+        };
+        let closer = o.pose.position.distance(self.goal.position) < goal_distance - PROGRESS;
+        if closer
+            && self.ticks.is_multiple_of(LEAVE_EVERY)
+            && let Some(path) = self.clear_path(o.pose)
+        {
+            self.mode = Mode::ToGoal;
+            self.counters.replans += 1;
+            self.path = path.clone();
+            return Decision::Follow(path);
+        }
+        Decision::Steer(self.follow(o, side))
+    }
+
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+}

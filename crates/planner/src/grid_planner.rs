@@ -1,0 +1,276 @@
+//! The practitioner's baseline (SPEC §3.4 `grid`): an occupancy grid built from every
+//! ray (free along it, occupied at its hit; unknown counts as free), inflated by the
+//! clearance, planned with hybrid A*; a replan when a newly occupied cell's inflation
+//! meets the path ahead, and a full-rate turn away (retried every tick) when the search
+//! finds no path within its node limit. Also the map-knowing reference `known-grid`:
+//! the same search on the true obstacles, rasterised.
+
+use geometry::{DVec2, Path, Pose, Turn, direction};
+use sensor::{SensorConfig, World};
+
+use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
+use crate::hybrid_astar::{HybridAStar, HybridConfig};
+use crate::interface::{Begin, Counters, Decision, Observation, Planner};
+use crate::occupancy::OccupancyGrid;
+
+/// The grid planner's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridConfig {
+    /// Cell size, metres.
+    pub resolution: f64,
+    /// Inflation of occupied cells, metres.
+    pub clearance: f64,
+    /// Hits this close count as detections (for the counters only), metres.
+    pub safe_distance: f64,
+    /// The search.
+    pub search: HybridConfig,
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        GridConfig { resolution: 0.5, clearance: 2.0, safe_distance: 15.0, search: HybridConfig::default() }
+    }
+}
+
+impl GridConfig {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_positive(ConfigField::Resolution, self.resolution)?;
+        check_non_negative(ConfigField::Clearance, self.clearance)?;
+        check_positive(ConfigField::SafeDistance, self.safe_distance)?;
+        if self.search.node_limit == 0 {
+            return Err(ConfigError::OutOfRange { field: ConfigField::NodeLimit, expected: "at least 1", value: 0.0 });
+        }
+        Ok(())
+    }
+}
+
+/// A grid covering start, goal and `extra` points with `margin` metres round them.
+fn grid_around(points: impl Iterator<Item = DVec2>, margin: f64, config: &GridConfig) -> OccupancyGrid {
+    let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    OccupancyGrid::new(lo - DVec2::splat(margin), hi + DVec2::splat(margin), config.resolution, config.clearance)
+}
+
+/// The path ahead as points every half cell, and how far along the vehicle is.
+#[derive(Debug, Default)]
+struct Ahead {
+    points: Vec<DVec2>,
+    at: usize,
+}
+
+impl Ahead {
+    fn set(&mut self, path: &Path, spacing: f64) {
+        self.points.clear();
+        self.points.extend(path.sample(spacing).map(|p| p.position));
+        self.at = 0;
+    }
+
+    /// Moves `at` to the point nearest the vehicle (it only moves forward).
+    fn advance(&mut self, position: DVec2) {
+        while self.at + 1 < self.points.len()
+            && self.points[self.at + 1].distance_squared(position) <= self.points[self.at].distance_squared(position)
+        {
+            self.at += 1;
+        }
+    }
+
+    /// Whether any of the next `n` points is blocked.
+    fn blocked(&self, grid: &OccupancyGrid, n: usize) -> bool {
+        self.points.iter().skip(self.at).take(n).any(|p| grid.blocked(*p))
+    }
+}
+
+/// The online grid planner for one episode.
+#[derive(Debug)]
+pub struct GridPlanner {
+    config: GridConfig,
+    sensor: SensorConfig,
+    turn_radius: f64,
+    goal: Pose,
+    grid: Option<OccupancyGrid>,
+    search: HybridAStar,
+    ahead: Ahead,
+    turning: Option<Turn>,
+    counters: Counters,
+}
+
+impl GridPlanner {
+    /// A planner reading `sensor`, for a vehicle of `turn_radius` metres. The config
+    /// must have been validated.
+    pub fn new(config: GridConfig, sensor: SensorConfig, turn_radius: f64) -> GridPlanner {
+        GridPlanner {
+            config,
+            sensor,
+            turn_radius,
+            goal: Pose::new(0.0, 0.0, 0.0),
+            grid: None,
+            search: HybridAStar::new(),
+            ahead: Ahead::default(),
+            turning: None,
+            counters: Counters::default(),
+        }
+    }
+
+    /// The grid so far.
+    pub fn grid(&self) -> Option<&OccupancyGrid> {
+        self.grid.as_ref()
+    }
+
+    fn update_grid(&mut self, o: &Observation<'_>) {
+        let Some(grid) = &mut self.grid else { return };
+        let mut hits = o.hits.iter().peekable();
+        for i in 0..self.sensor.rays {
+            let bearing = self.sensor.bearing(i);
+            let dir = direction(o.pose.heading + bearing);
+            match hits.peek() {
+                Some(r) if (r.bearing - bearing).abs() < 1e-12 => {
+                    grid.ray(o.pose.position, dir, r.hit.distance, true);
+                    if r.hit.distance <= self.config.safe_distance {
+                        self.counters.detections += 1;
+                    }
+                    hits.next();
+                }
+                _ => grid.ray(o.pose.position, dir, self.sensor.range, false),
+            }
+        }
+    }
+
+    fn plan(&mut self, pose: Pose) -> Option<Path> {
+        let grid = self.grid.as_ref()?;
+        let slack = self.config.clearance + grid.resolution() * 2.0;
+        let path = self.search.plan(grid, pose, self.goal, self.turn_radius, slack, &self.config.search)?;
+        self.ahead.set(&path, grid.resolution() * 0.5);
+        Some(path)
+    }
+
+    /// Away from the nearest hit (left of the heading: turn right).
+    fn away(o: &Observation<'_>) -> Turn {
+        match o.hits.iter().min_by(|a, b| a.hit.distance.total_cmp(&b.hit.distance)) {
+            Some(r) if r.bearing > 0.0 => Turn::Right,
+            _ => Turn::Left,
+        }
+    }
+}
+
+impl Planner for GridPlanner {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        self.goal = goal;
+        let margin = self.sensor.range + 4.0 * self.turn_radius + self.config.clearance;
+        self.grid = Some(grid_around([start.position, goal.position].into_iter(), margin, &self.config));
+        match self.plan(start) {
+            Some(path) => Begin::Follow(path),
+            None => Begin::NoPath,
+        }
+    }
+
+    fn tick(&mut self, o: &Observation<'_>) -> Decision {
+        self.update_grid(o);
+        self.ahead.advance(o.pose.position);
+        let new = self.grid.as_mut().is_some_and(OccupancyGrid::take_new);
+        if let Some(side) = self.turning {
+            // Retry from the new pose (not a replan).
+            return match self.plan(o.pose) {
+                Some(path) => {
+                    self.turning = None;
+                    Decision::Follow(path)
+                }
+                None => Decision::Turn(side),
+            };
+        }
+        let Some(grid) = &self.grid else { return Decision::Keep };
+        let lookahead =
+            ((self.sensor.range + std::f64::consts::TAU * self.turn_radius) / (grid.resolution() * 0.5)) as usize;
+        if !(new && self.ahead.blocked(grid, lookahead)) {
+            return Decision::Keep;
+        }
+        self.counters.replans += 1;
+        match self.plan(o.pose) {
+            Some(path) => Decision::Follow(path),
+            None => {
+                self.counters.infeasible_replans += 1;
+                let side = Self::away(o);
+                self.turning = Some(side);
+                Decision::Turn(side)
+            }
+        }
+    }
+
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+}
+
+/// Hybrid A* on the true map: the obstacles rasterised into the grid (every cell
+/// whose centre is within half a cell's diagonal of an obstacle), planned once and
+/// flown without sensing. A reference where inflating obstacles to `r` (the tangent
+/// graph's family) closes corridors a vehicle can fly.
+#[derive(Debug)]
+pub struct KnownGridPlanner {
+    config: GridConfig,
+    turn_radius: f64,
+    grid: OccupancyGrid,
+    found: bool,
+}
+
+impl KnownGridPlanner {
+    /// For `world`, the grid covering start, goal and every obstacle.
+    pub fn new(world: &World, config: GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> KnownGridPlanner {
+        let corners = world.obstacles().iter().flat_map(|o| {
+            let (a, b) = o.aabb();
+            [a, b]
+        });
+        let points = [start.position, goal.position].into_iter().chain(corners);
+        let mut grid = grid_around(points, 4.0 * turn_radius + config.clearance, &config);
+        let res = config.resolution;
+        let touch = res * std::f64::consts::FRAC_1_SQRT_2;
+        for o in world.obstacles() {
+            let (a, b) = o.aabb();
+            let (a, b) = (a - DVec2::splat(res), b + DVec2::splat(res));
+            let (nx, ny) = (((b.x - a.x) / res).ceil() as usize, ((b.y - a.y) / res).ceil() as usize);
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    // Cell centres of the grid's own lattice.
+                    let p = a + DVec2::new(i as f64, j as f64) * res;
+                    if o.signed_distance(p) <= touch {
+                        grid.mark_occupied(p);
+                    }
+                }
+            }
+        }
+        grid.take_new();
+        KnownGridPlanner { config, turn_radius, grid, found: true }
+    }
+}
+
+impl Planner for KnownGridPlanner {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        let mut search = HybridAStar::new();
+        match search.plan(&self.grid, start, goal, self.turn_radius, 0.0, &self.config.search) {
+            Some(path) => Begin::Follow(path),
+            None => {
+                self.found = false;
+                Begin::NoPath
+            }
+        }
+    }
+
+    fn senses(&self) -> bool {
+        false
+    }
+
+    fn tick(&mut self, _: &Observation<'_>) -> Decision {
+        Decision::Keep
+    }
+
+    fn counters(&self) -> Counters {
+        let missed = u32::from(!self.found);
+        Counters { replans: missed, infeasible_replans: missed, detections: 0 }
+    }
+}
