@@ -152,6 +152,11 @@ pub struct ExperimentFile {
     /// The figures.
     #[serde(default)]
     pub plots: Vec<PlotFile>,
+    /// Planners whose lengths are the references of a comparison table: each episode's
+    /// length ratio to the shortest successful reference of its cell and seed goes into
+    /// `comparison.csv`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub references: Vec<String>,
 }
 
 fn default_planners() -> Vec<PlannerFile> {
@@ -370,17 +375,33 @@ pub enum PlannerKind {
     Fixed,
     /// The known-map planner on the true obstacles.
     Known,
+    /// Boundary following (needs a fan).
+    Bug,
+    /// Occupancy grid and hybrid A*.
+    Grid,
+    /// Hybrid A* on the true map (a second reference).
+    KnownGrid,
 }
 
 impl Named for PlannerKind {
     const WHAT: &'static str = "planner kind";
-    const ALL: &'static [PlannerKind] = &[PlannerKind::Online, PlannerKind::Fixed, PlannerKind::Known];
+    const ALL: &'static [PlannerKind] = &[
+        PlannerKind::Online,
+        PlannerKind::Fixed,
+        PlannerKind::Known,
+        PlannerKind::Bug,
+        PlannerKind::Grid,
+        PlannerKind::KnownGrid,
+    ];
 
     fn name(self) -> &'static str {
         match self {
             PlannerKind::Online => "online",
             PlannerKind::Fixed => "fixed",
             PlannerKind::Known => "known",
+            PlannerKind::Bug => "bug",
+            PlannerKind::Grid => "grid",
+            PlannerKind::KnownGrid => "known_grid",
         }
     }
 }
@@ -414,6 +435,21 @@ pub struct PlannerFile {
     pub clearance: f64,
     /// Track gate, metres (off when absent).
     pub track_gate: Option<f64>,
+    /// `bug`: the distance held to the boundary, metres (default 4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub standoff: Option<f64>,
+    /// `grid`, `known_grid`: cell size, metres (default 0.5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<f64>,
+    /// `grid`, `known_grid`: poses one hybrid A* search may expand (default 4000).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub node_limit: Option<usize>,
+    /// This planner's sensor rays, in place of `sensor.rays`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rays: Option<u32>,
+    /// This planner's fan width, radians, in place of `sensor.field_of_view`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field_of_view: Option<f64>,
 }
 
 impl Default for PlannerFile {
@@ -433,6 +469,11 @@ impl Default for PlannerFile {
             track_timeout: online.track_timeout,
             clearance: online.clearance,
             track_gate: online.track_gate,
+            standoff: None,
+            resolution: None,
+            node_limit: None,
+            rays: None,
+            field_of_view: None,
         }
     }
 }
@@ -574,6 +615,8 @@ pub struct Cell {
     pub sensor_rate: f64,
     /// Time limit, seconds (`None`: ten times the straight-line time).
     pub max_time: Option<f64>,
+    /// The random field's obstacle count, if the cell sets it.
+    pub field_count: Option<usize>,
     /// Each planner's resolved configuration.
     pub planners: Vec<ResolvedPlanner>,
 }
@@ -585,33 +628,64 @@ pub struct ResolvedPlanner {
     pub name: String,
     /// Kind.
     pub kind: PlannerKind,
-    /// For the online and fixed planners.
+    /// For the online and fixed planners (its safe distance also serves `bug` and
+    /// `grid`).
     pub online: OnlineConfig,
     /// Clearance (all kinds).
     pub clearance: f64,
+    /// `bug`'s standoff, metres.
+    pub standoff: f64,
+    /// `grid`'s and `known_grid`'s cell size, metres, and search node limit.
+    pub grid: (f64, usize),
+    /// The planner's own sensor rays and fan width, if it overrides the sensor's.
+    pub fan: (Option<u32>, Option<f64>),
 }
 
 impl ResolvedPlanner {
     /// The flight configuration's planner.
     pub fn choice(&self) -> PlannerChoice {
+        let grid = planner::GridConfig {
+            resolution: self.grid.0,
+            clearance: self.clearance,
+            safe_distance: self.online.safe_distance,
+            search: planner::HybridConfig { node_limit: self.grid.1, ..planner::HybridConfig::default() },
+        };
         match self.kind {
             PlannerKind::Known => PlannerChoice::Known { clearance: self.clearance },
             PlannerKind::Online | PlannerKind::Fixed => PlannerChoice::Online(self.online),
+            PlannerKind::Bug => {
+                PlannerChoice::Bug(planner::BugConfig { safe_distance: self.online.safe_distance, standoff: self.standoff })
+            }
+            PlannerKind::Grid => PlannerChoice::Grid(grid),
+            PlannerKind::KnownGrid => PlannerChoice::KnownGrid(grid),
         }
     }
 
-    /// Whether it senses (and so has a safe distance and estimates).
+    /// Whether it is the paper's planner or its fixed-radius baseline (and so has R1 and
+    /// a growth).
     pub fn is_online(&self) -> bool {
-        self.kind != PlannerKind::Known
+        matches!(self.kind, PlannerKind::Online | PlannerKind::Fixed)
+    }
+
+    /// Whether it senses with a safe distance (every kind but the map-knowing ones).
+    pub fn uses_safe_distance(&self) -> bool {
+        !matches!(self.kind, PlannerKind::Known | PlannerKind::KnownGrid)
     }
 }
 
 impl Cell {
-    /// The flight configuration of planner `p` in this cell.
+    /// The flight configuration of planner `p` in this cell (with its own fan, if it
+    /// has one).
     pub fn flight(&self, p: usize) -> FlightConfig {
+        let planner = &self.planners[p];
+        let sensor = SensorConfig {
+            rays: planner.fan.0.unwrap_or(self.sensor.rays),
+            field_of_view: planner.fan.1.unwrap_or(self.sensor.field_of_view),
+            ..self.sensor
+        };
         FlightConfig {
             vehicle: self.vehicle,
-            sensor: self.sensor,
+            sensor,
             sensor_rate: self.sensor_rate,
             planner: self.planners[p].choice(),
             max_time: self.max_time,
@@ -944,6 +1018,12 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
             return Err(fail(&format!("planners[{i}].name"), format!("planner name {name:?} is used twice")));
         }
     }
+    for r in &file.references {
+        if !names.contains(r) {
+            let have: Vec<String> = file.planners.iter().map(planner_name).collect();
+            return Err(fail("references", format!("no planner named {r:?} (have: {})", have.join(", "))));
+        }
+    }
     Ok(())
 }
 
@@ -1017,7 +1097,18 @@ fn base_cell(file: &ExperimentFile) -> Cell {
                 memory: p.memory,
                 track_gate: p.track_gate,
             };
-            ResolvedPlanner { name: planner_name(p), kind: p.kind, online, clearance: p.clearance }
+            ResolvedPlanner {
+                name: planner_name(p),
+                kind: p.kind,
+                online,
+                clearance: p.clearance,
+                standoff: p.standoff.unwrap_or(planner::BugConfig::default().standoff),
+                grid: (
+                    p.resolution.unwrap_or(planner::GridConfig::default().resolution),
+                    p.node_limit.unwrap_or(planner::HybridConfig::default().node_limit),
+                ),
+                fan: (p.rays, p.field_of_view),
+            }
         })
         .collect();
     Cell {
@@ -1033,6 +1124,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
         },
         sensor_rate: s.rate,
         max_time: file.max_time,
+        field_count: None,
         planners,
     }
 }
@@ -1070,6 +1162,9 @@ fn cells(file: &ExperimentFile, fail: &Fail<'_>) -> Result<Vec<Cell>, Experiment
             }
             let mut cell = Cell { sweep: sweep.name.clone(), ..base.clone() };
             for ((key, values), &j) in axes.iter().zip(&chosen) {
+                if *key == SweepKey::FieldCount {
+                    check_field_count(file, values[j], &format!("sweep[{si}].{key}[{j}]"), fail)?;
+                }
                 key.apply(&values[j], &mut cell);
                 cell.set.push((*key, values[j]));
             }
@@ -1082,6 +1177,19 @@ fn cells(file: &ExperimentFile, fail: &Fail<'_>) -> Result<Vec<Cell>, Experiment
         }
     }
     Ok(out)
+}
+
+/// A field count must be a whole number within the sensor crate's limit, for a file
+/// with a random field.
+fn check_field_count(file: &ExperimentFile, v: SweepValue, at: &str, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    let x = v.number().unwrap_or(f64::NAN);
+    if file.scene.field.is_none() {
+        return Err(fail(at, "field_count needs a [scene.field]".into()));
+    }
+    if !(x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= sensor::MAX_OBSTACLES as f64) {
+        return Err(fail(at, format!("must be a whole number in 0..={}, got {x}", sensor::MAX_OBSTACLES)));
+    }
+    Ok(())
 }
 
 /// Validates every planner's flight configuration of `cell`; an error points at the

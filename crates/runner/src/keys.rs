@@ -39,6 +39,8 @@ pub enum SweepKey {
     TrackTimeout,
     /// Time limit, seconds.
     MaxTime,
+    /// The random field's obstacle count.
+    FieldCount,
     /// The core circle rule.
     Fit,
     /// Which estimates a replan avoids.
@@ -122,6 +124,16 @@ impl SweepKey {
                 ("track_timeout", "T", "association window T", "s", Number, ConfigField::TrackTimeout)
             }
             SweepKey::MaxTime => ("max_time", "max_time", "time limit", "s", Number, ConfigField::MaxTime),
+            SweepKey::FieldCount => {
+                return KeyInfo {
+                    name: "field_count",
+                    symbol: "obstacles",
+                    title: "obstacles in the field",
+                    unit: "",
+                    kind: ValueKind::Number,
+                    field: None,
+                };
+            }
         };
         KeyInfo { name, symbol, title, unit, kind, field: Some(field) }
     }
@@ -168,6 +180,7 @@ impl SweepKey {
             SweepKey::Noise => cell.sensor.noise_std = x,
             SweepKey::Dropout => cell.sensor.dropout = x,
             SweepKey::MaxTime => cell.max_time = Some(x),
+            SweepKey::FieldCount => cell.field_count = Some(x as usize),
             _ => {
                 for p in &mut cell.planners {
                     let (online, fixed) = (&mut p.online, p.kind == PlannerKind::Fixed);
@@ -214,6 +227,7 @@ impl Named for SweepKey {
         SweepKey::Clearance,
         SweepKey::TrackTimeout,
         SweepKey::MaxTime,
+        SweepKey::FieldCount,
         SweepKey::Fit,
         SweepKey::Memory,
     ];
@@ -417,7 +431,7 @@ mod tests {
 
     #[test]
     fn every_numeric_field_has_one_key() {
-        for k in SweepKey::ALL.iter().filter(|k| k.info().kind == ValueKind::Number) {
+        for k in SweepKey::ALL.iter().filter(|k| k.info().field.is_some()) {
             assert_eq!(SweepKey::for_field(k.info().field.unwrap()), Some(*k));
         }
     }

@@ -8,6 +8,7 @@
 //! and any row can be flown again ([`replay`]).
 
 pub mod check;
+pub mod comparison;
 pub mod config;
 pub mod keys;
 pub mod output;

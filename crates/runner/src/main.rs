@@ -135,8 +135,8 @@ fn load(path: &Path) -> Result<Experiment, Failure> {
 
 fn plan(path: &Path) -> Result<(), Failure> {
     let experiment = load(path)?;
-    let world = scene::world(&experiment, experiment.file.seeds.start, false).map_err(bad_input)?;
     let cell = &experiment.cells[0];
+    let world = scene::world(&experiment, cell, experiment.file.seeds.start, false).map_err(bad_input)?;
     let path = sweep::known_path(&world, experiment.start, experiment.goal, cell)
         .ok_or_else(|| run_failed(anyhow::anyhow!("no known-map path exists for this scene")))?;
     println!("length={}", path.length());
@@ -359,8 +359,12 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.
     let first = experiment.file.seeds.start;
-    scene::world(&experiment, first, true)
-        .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
+    // One cell per distinct field count (the only way cells' scenes differ).
+    let mut counts = std::collections::BTreeSet::new();
+    for cell in experiment.cells.iter().filter(|c| counts.insert(c.field_count)) {
+        scene::world(&experiment, cell, first, true)
+            .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
+    }
     let bar = progress_bar(cli, &experiment);
     let (csv_file, timing_file) = (dir.join("episodes.csv"), dir.join("timing.csv"));
     let episodes = output::temporary(&csv_file);
@@ -410,6 +414,7 @@ fn finish(
     report::summary(experiment, totals, &dir.join("summary.csv")).map_err(run_failed)?;
     report::manifest(experiment, totals, &dir.join("manifest.json")).map_err(run_failed)?;
     report::run_json(experiment, &run, &dir.join("run.json")).map_err(run_failed)?;
+    runner::comparison::write(experiment, dir).map_err(run_failed)?;
     let figures = pool.install(|| report::figures(experiment, totals, dir)).map_err(run_failed)?;
     eprintln!(
         "{}: {} episodes, {} successes, {} collisions, {} timeouts in {:.2} s ({:.0} episodes/s, {} threads) -> {}{}",

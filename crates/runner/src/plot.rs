@@ -590,10 +590,33 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
                 chart.draw_series(bar).map_err(err)?;
             }
         }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        legend(&mut chart, emptiest_corner(series, (xa, xb), (ya, yb)))?;
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
+}
+
+/// The corner of the plot whose quarter holds the fewest points and bars, for the
+/// legend (ties go to the upper left).
+fn emptiest_corner(series: &[Series], (xa, xb): (f64, f64), (ya, yb): (f64, f64)) -> SeriesLabelPosition {
+    let corners = [
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::LowerLeft, false, false),
+        (SeriesLabelPosition::LowerRight, true, false),
+    ];
+    let mut counts = [0usize; 4];
+    for &(x, m, lo, hi) in series.iter().flat_map(|s| s.points.iter()) {
+        let right = (x - xa) / (xb - xa) > 0.5;
+        for y in [m, lo, hi].into_iter().filter(|y| y.is_finite()) {
+            let top = (y - ya) / (yb - ya) > 0.5;
+            if let Some(i) = corners.iter().position(|c| c.1 == right && c.2 == top) {
+                counts[i] += 1;
+            }
+        }
+    }
+    let best = (0..4).min_by_key(|&i| (counts[i], i)).unwrap_or(0);
+    corners[best].0.clone()
 }
 
 #[cfg(test)]

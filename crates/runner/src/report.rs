@@ -67,7 +67,7 @@ pub fn summary_csv(experiment: &Experiment, totals: &Totals) -> anyhow::Result<V
                 parameters.clone(),
                 planner.name.clone(),
                 Num(cell.vehicle.turn_radius).to_string(),
-                Num(if planner.is_online() { planner.online.safe_distance } else { f64::NAN }).to_string(),
+                Num(if planner.uses_safe_distance() { planner.online.safe_distance } else { f64::NAN }).to_string(),
                 g.count.to_string(),
                 g.successes.to_string(),
                 Num(g.success_rate()).to_string(),
@@ -234,8 +234,9 @@ fn paths_figure(
     file: &Path,
 ) -> anyhow::Result<()> {
     let seed = experiment.file.seeds.start;
-    let scene = world(experiment, seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
     let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
+    // The scene of the figure's first cell (cells may differ in field density).
+    let scene = world(experiment, shown[0], seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut flights = Vec::new();
     for (colour, &c) in spec.cells.iter().enumerate() {
         let cell = &experiment.cells[c];

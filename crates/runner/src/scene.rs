@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sensor::{Obstacle, SensorError, World};
 
-use crate::config::Experiment;
+use crate::config::{Cell, Experiment};
 
 /// Attempts to draw a jitter that keeps start and goal outside every obstacle.
 pub const JITTER_ATTEMPTS: usize = 100;
@@ -42,12 +42,12 @@ pub fn mix(words: &[u64]) -> u64 {
     h
 }
 
-/// The world of scene seed `seed`; `jittered = false` gives the scene as written (the
-/// pictures), with the field of `seed` if there is one.
+/// The world of scene seed `seed` for `cell`; `jittered = false` gives the scene as
+/// written (the pictures), with the field of `seed` if there is one.
 ///
 /// # Errors
 /// A field that cannot be placed, or a jitter that cannot keep start and goal free.
-pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World, SceneError> {
+pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) -> Result<World, SceneError> {
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let jitter = experiment.file.scene.jitter.filter(|_| jittered);
     match jitter {
@@ -76,6 +76,10 @@ pub fn world(experiment: &Experiment, seed: u64, jittered: bool) -> Result<World
         }
     }
     if let Some(field) = &experiment.field {
+        // A cell may set the obstacle count: the same seed places the same first
+        // obstacles, so a denser field holds the sparser one.
+        let count = cell.field_count.unwrap_or(field.count);
+        let field = sensor::FieldSpec { count, ..field.clone() };
         let random = field.generate(mix(&[experiment.file.seed, seed, 2]))?;
         obstacles.extend(random.obstacles().iter().cloned());
     }

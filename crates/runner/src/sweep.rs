@@ -92,6 +92,7 @@ fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, referenc
     let cell = &experiment.cells[episode.cell];
     let p = &cell.planners[episode.planner];
     let online = |x: f64| Num(if p.is_online() { x } else { f64::NAN });
+    let safe = Num(if p.uses_safe_distance() { p.online.safe_distance } else { f64::NAN });
     let known_length = reference.map_or(f64::NAN, Path::length);
     let m = log.metrics;
     EpisodeRecord {
@@ -100,7 +101,7 @@ fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, referenc
         seed: episode.seed,
         planner: p.name.clone(),
         turn_radius: Num(cell.vehicle.turn_radius),
-        safe_distance: online(p.online.safe_distance),
+        safe_distance: safe,
         sensor_range: Num(cell.sensor.range),
         r1: online(p.online.estimator.r1),
         growth: online(p.online.estimator.growth),
@@ -157,7 +158,8 @@ pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<Episod
     let at = || {
         format!("episode {} (cell {}, planner {}, seed {})", episode.id, episode.cell, episode.planner, episode.seed)
     };
-    let world = world(experiment, episode.seed, true).map_err(|e| format!("{}: scene: {e}", at()))?;
+    let cell = &experiment.cells[episode.cell];
+    let world = world(experiment, cell, episode.seed, true).map_err(|e| format!("{}: scene: {e}", at()))?;
     fly_episode(experiment, episode, &world, |_| {}).map_err(|e| format!("{}: {e}", at()))
 }
 

@@ -1,0 +1,125 @@
+//! The comparison table of an experiment that names `references`: per cell and
+//! planner (and pooled over cells), the outcome rates with 95% Wilson intervals, the
+//! median and 90th percentile of each successful episode's length ratio to the
+//! shortest successful reference flight of the same cell and seed, and the mean
+//! replans (`comparison.csv`, deterministic); and the planner's compute per plan
+//! (`comparison_timing.csv`, which differs from run to run).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::Context;
+use planner::Outcome;
+
+use crate::config::Experiment;
+use crate::record::{EpisodeRecord, Num, TimingRecord};
+use crate::report::wilson;
+
+/// One row's accumulators.
+#[derive(Debug, Default, Clone)]
+struct Row {
+    count: u64,
+    outcomes: [u64; 3],
+    ratios: Vec<f64>,
+    replans: u64,
+    compute_us: u64,
+    plans: u64,
+    max_replan_us: u64,
+}
+
+fn outcome_index(o: Outcome) -> usize {
+    match o {
+        Outcome::Success => 0,
+        Outcome::Collision => 1,
+        Outcome::Timeout => 2,
+    }
+}
+
+/// The `q` quantile (0..=1) of sorted values, by linear interpolation.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let at = q * (sorted.len() - 1) as f64;
+    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
+}
+
+/// Writes `comparison.csv` and `comparison_timing.csv` from the run's `episodes.csv`
+/// and `timing.csv` in `dir`. Nothing happens for an experiment without references.
+///
+/// # Errors
+/// A file that cannot be read or written.
+pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
+    if experiment.file.references.is_empty() {
+        return Ok(());
+    }
+    let read = |name: &str| csv::Reader::from_path(dir.join(name)).with_context(|| format!("cannot read {name}"));
+    let records: Vec<EpisodeRecord> = read("episodes.csv")?.deserialize().collect::<Result<_, _>>()?;
+    let timing: Vec<TimingRecord> = read("timing.csv")?.deserialize().collect::<Result<_, _>>()?;
+    // The shortest successful reference of each (cell, seed).
+    let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
+    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success) {
+        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
+        *e = e.min(r.flown_length.0);
+    }
+    let names = experiment.planner_names();
+    let order = |p: &str| names.iter().position(|n| n == p).unwrap_or(usize::MAX);
+    // Keyed by (cell, planner order); cell None is the pooled row.
+    let mut rows: BTreeMap<(Option<usize>, usize), Row> = BTreeMap::new();
+    for (r, t) in records.iter().zip(&timing) {
+        for cell in [Some(r.cell), None] {
+            let row = rows.entry((cell, order(&r.planner))).or_default();
+            row.count += 1;
+            row.outcomes[outcome_index(r.outcome)] += 1;
+            row.replans += u64::from(r.replans);
+            row.compute_us += t.compute_us;
+            row.plans += u64::from(r.replans) + 1;
+            row.max_replan_us = row.max_replan_us.max(t.max_replan_us);
+            if let (Outcome::Success, Some(reference)) = (r.outcome, best.get(&(r.cell, r.seed))) {
+                row.ratios.push(r.flown_length.0 / reference);
+            }
+        }
+    }
+    let mut table = csv::Writer::from_writer(Vec::new());
+    let mut times = csv::Writer::from_writer(Vec::new());
+    table.write_record([
+        "cell", "parameters", "planner", "count", "success", "success_lo", "success_hi", "collision", "collision_lo",
+        "collision_hi", "timeout", "timeout_lo", "timeout_hi", "ratio_median", "ratio_p90", "ratios", "mean_replans",
+    ])?;
+    times.write_record(["cell", "planner", "mean_us_per_plan", "max_replan_us"])?;
+    for ((cell, p), mut row) in rows {
+        let cell_text = cell.map_or("all".to_string(), |c| c.to_string());
+        let parameters = cell.map_or(String::new(), |c| {
+            experiment.cells[c].set.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";")
+        });
+        row.ratios.sort_by(f64::total_cmp);
+        let mut fields = vec![cell_text.clone(), parameters, names[p].clone(), row.count.to_string()];
+        for k in 0..3 {
+            let (rate, lo, hi) = wilson(row.outcomes[k], row.count);
+            fields.extend([rate, lo, hi].map(|x| Num(x).to_string()));
+        }
+        fields.push(Num(quantile(&row.ratios, 0.5)).to_string());
+        fields.push(Num(quantile(&row.ratios, 0.9)).to_string());
+        fields.push(row.ratios.len().to_string());
+        fields.push(Num(row.replans as f64 / row.count as f64).to_string());
+        table.write_record(&fields)?;
+        let mean = row.compute_us as f64 / row.plans.max(1) as f64;
+        times.write_record([cell_text, names[p].clone(), format!("{mean:.0}"), row.max_replan_us.to_string()])?;
+    }
+    crate::output::write(&dir.join("comparison.csv"), &table.into_inner().context("comparison buffer")?)?;
+    crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert!((quantile(&v, 0.5) - 3.0).abs() < 1e-12);
+        assert!((quantile(&v, 0.9) - 4.6).abs() < 1e-12);
+        assert!(quantile(&[], 0.5).is_nan());
+    }
+}
