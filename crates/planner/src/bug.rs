@@ -5,11 +5,15 @@
 //! Rules, in SPEC terms (needs a fan sensor):
 //! 1. *To goal:* fly the obstacle-free Dubins path to the goal. A hit within
 //!    `safe_distance` that lies within `standoff` of that path starts boundary
-//!    following, on the side the hit is on (its bearing), remembering the distance to
-//!    the goal there.
-//! 2. *Follow:* `d` is the nearest hit on the obstacle's side (rays of that side and the
-//!    centre ray). The curvature is `k = s · k_max · sat((ḋ + χ (d - standoff)) / v)`
-//!    (`s = +1` with the obstacle on the left, `k_max = 1/r`, `χ = 0.5 /s`): it turns
+//!    following, remembering the distance to the goal there. The vehicle turns towards
+//!    the side of the fan that sees more free range (a ray that hits nothing counts its
+//!    full range; a tie goes towards the goal's side, then left) and keeps the obstacle
+//!    on the other side.
+//! 2. *Follow:* `d` is the distance from the vehicle to the nearest remembered hit
+//!    point (the boundary as sensed: a distance that turning in place does not
+//!    change, unlike a ray's range). The curvature is `k = s · k_max · sat((ḋ + sat_{v/2}(χ (d - standoff))) / v)`
+//!    (`s = +1` with the obstacle on the left, `k_max = 1/r`, `χ = 0.5 /s`, the distance
+//!    term saturated at half the speed so that it closes in at 30 degrees): it turns
 //!    towards the boundary when moving away from it or too far, away when closing in
 //!    or too near. A hit straight ahead nearer than `standoff + 2r` turns away at the
 //!    full rate; no hit on that side turns towards it at the full rate (round a corner).
@@ -84,6 +88,7 @@ pub struct BugPlanner {
     turn_radius: f64,
     sensor_range: f64,
     field_of_view: f64,
+    rays: u32,
     goal: Pose,
     path: Path,
     mode: Mode,
@@ -95,14 +100,16 @@ pub struct BugPlanner {
 }
 
 impl BugPlanner {
-    /// A follower for a vehicle of `turn_radius` metres with a fan of `field_of_view`
-    /// radians and `sensor_range` metres. The config must have been validated.
-    pub fn new(config: BugConfig, turn_radius: f64, sensor_range: f64, field_of_view: f64) -> BugPlanner {
+    /// A follower for a vehicle of `turn_radius` metres with a fan of `rays` rays over
+    /// `field_of_view` radians and `sensor_range` metres. The config must have been
+    /// validated.
+    pub fn new(config: BugConfig, turn_radius: f64, sensor: &sensor::SensorConfig) -> BugPlanner {
         BugPlanner {
             config,
             turn_radius,
-            sensor_range,
-            field_of_view,
+            sensor_range: sensor.range,
+            field_of_view: sensor.field_of_view,
+            rays: sensor.rays,
             goal: Pose::new(0.0, 0.0, 0.0),
             path: Path::default(),
             mode: Mode::ToGoal,
@@ -121,6 +128,23 @@ impl BugPlanner {
             self.memory[self.next] = p;
             self.next = (self.next + 1) % MEMORY;
         }
+    }
+
+    /// The obstacle's side (`+1`: keep it on the left) when following starts: opposite
+    /// the side of the fan with more free range.
+    fn obstacle_side(&self, o: &Observation<'_>) -> f64 {
+        let half = f64::from(self.rays / 2);
+        let free = |sign: f64| {
+            let hits: Vec<f64> = o.hits.iter().filter(|r| r.bearing * sign > 0.0).map(|r| r.hit.distance).collect();
+            hits.iter().sum::<f64>() + (half - hits.len() as f64).max(0.0) * self.sensor_range
+        };
+        let (left, right) = (free(1.0), free(-1.0));
+        let turn_left = if (left - right).abs() > 1e-9 * (left + right) {
+            left > right
+        } else {
+            o.pose.direction().perp_dot(self.goal.position - o.pose.position) >= 0.0
+        };
+        if turn_left { -1.0 } else { 1.0 }
     }
 
     fn distance_to_path(path: &Path, p: DVec2) -> f64 {
@@ -152,7 +176,10 @@ impl BugPlanner {
         let Some((t0, p0, d0)) = previous.filter(|(t, _, d)| o.time > *t && d.is_finite()) else { return 0.0 };
         let dt = o.time - t0;
         let speed = (o.pose.position.distance(p0) / dt).max(1e-9);
-        let e = (d - d0) / dt + CHI * (d - self.config.standoff);
+        // The distance term saturated at half the speed, so that far from the boundary
+        // the vehicle closes in at 30 degrees rather than turning at the full rate.
+        let pull = (CHI * (d - self.config.standoff)).clamp(-0.5 * speed, 0.5 * speed);
+        let e = (d - d0) / dt + pull;
         side * k_max * (e / speed).clamp(-1.0, 1.0)
     }
 }
@@ -183,8 +210,10 @@ impl Planner for BugPlanner {
                 let on_path = o.hits.iter().find(|r| {
                     r.hit.distance <= safe && Self::distance_to_path(&self.path, r.hit.point) < self.config.standoff
                 });
-                let Some(r) = on_path else { return Decision::Keep };
-                let side = if r.bearing >= 0.0 { 1.0 } else { -1.0 };
+                if on_path.is_none() {
+                    return Decision::Keep;
+                }
+                let side = self.obstacle_side(o);
                 let goal_distance = o.pose.position.distance(self.goal.position);
                 self.mode = Mode::Follow { side, goal_distance };
                 self.last = None;

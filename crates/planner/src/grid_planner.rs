@@ -1,7 +1,8 @@
 //! The practitioner's baseline (SPEC §3.4 `grid`): an occupancy grid built from every
 //! ray (free along it, occupied at its hit; unknown counts as free), inflated by the
 //! clearance, planned with hybrid A*; a replan when a newly occupied cell's inflation
-//! meets the path ahead, and a full-rate turn away (retried every tick) when the search
+//! meets the path ahead, and a full-rate turn away (the search retried after waits that
+//! double, from 5 ticks up to 160) when the search
 //! finds no path within its node limit. Also the map-knowing reference `known-grid`:
 //! the same search on the true obstacles, rasterised.
 
@@ -12,6 +13,13 @@ use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive}
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 use crate::occupancy::OccupancyGrid;
+
+/// While turning with no plan, the search is retried after this many ticks, the wait
+/// doubling after each failure up to [`RETRY_MAX`] (each failed search spends the
+/// whole node limit).
+const RETRY_FIRST: u32 = 5;
+/// The longest wait between retries, ticks.
+const RETRY_MAX: u32 = 160;
 
 /// The grid planner's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,6 +106,8 @@ pub struct GridPlanner {
     search: HybridAStar,
     ahead: Ahead,
     turning: Option<Turn>,
+    /// Ticks until the next retry, and the current wait.
+    retry: (u32, u32),
     counters: Counters,
 }
 
@@ -114,6 +124,7 @@ impl GridPlanner {
             search: HybridAStar::new(),
             ahead: Ahead::default(),
             turning: None,
+            retry: (0, RETRY_FIRST),
             counters: Counters::default(),
         }
     }
@@ -175,13 +186,21 @@ impl Planner for GridPlanner {
         self.ahead.advance(o.pose.position);
         let new = self.grid.as_mut().is_some_and(OccupancyGrid::take_new);
         if let Some(side) = self.turning {
+            if self.retry.0 > 0 {
+                self.retry.0 -= 1;
+                return Decision::Keep;
+            }
             // Retry from the new pose (not a replan).
             return match self.plan(o.pose) {
                 Some(path) => {
                     self.turning = None;
                     Decision::Follow(path)
                 }
-                None => Decision::Turn(side),
+                None => {
+                    self.retry.1 = (self.retry.1 * 2).min(RETRY_MAX);
+                    self.retry.0 = self.retry.1;
+                    Decision::Turn(side)
+                }
             };
         }
         let Some(grid) = &self.grid else { return Decision::Keep };
@@ -197,6 +216,7 @@ impl Planner for GridPlanner {
                 self.counters.infeasible_replans += 1;
                 let side = Self::away(o);
                 self.turning = Some(side);
+                self.retry = (RETRY_FIRST, RETRY_FIRST);
                 Decision::Turn(side)
             }
         }

@@ -1,16 +1,18 @@
 //! Hybrid A* (Dolgov, Thrun, Montemerlo and Diebel, 2010) for a Dubins vehicle on an
 //! occupancy grid: the search expands continuous poses by three motion primitives of
 //! one length (an arc at the full rate either way and a straight), prunes a pose when
-//! its cell and heading bin were reached more cheaply, is guided by the obstacle-free
-//! Dubins distance to the goal (a lower bound on any path's length), and tries an
-//! analytic Dubins shot to the goal pose as it goes. Every path it returns is made of
+//! its cell and heading bin were reached more cheaply, is guided by the larger of two
+//! lower bounds on the remaining length (Dolgov et al.'s pair): the obstacle-free Dubins
+//! distance, and the 8-connected grid distance to the goal round the occupied cells
+//! (a Dial's-algorithm sweep of the grid, made only when a quick search on the Dubins
+//! bound alone fails), and tries an analytic Dubins shot to the goal pose as it goes. Every path it returns is made of
 //! exact arcs of radius `r` and lines, and ends exactly at the goal pose.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::collections::HashMap;
 
-use geometry::{Arc, DirectedCircle, DubinsPath, Line, Path, Pose, Segment, Turn};
+use geometry::{Arc, DVec2, DirectedCircle, DubinsPath, Line, Path, Pose, Segment, Turn};
 
 use crate::occupancy::OccupancyGrid;
 
@@ -66,7 +68,15 @@ pub struct HybridAStar {
     open: BinaryHeap<Queued>,
     closed: HashMap<(i64, i64, u32), f64>,
     expanded: usize,
+    /// Grid distance to the goal, in fifths of a cell (`u32::MAX`: unreachable).
+    field: Vec<u32>,
+    buckets: Vec<Vec<usize>>,
 }
+
+/// Grid steps in fifths of a cell: 5 straight, 7 diagonal (5·√2 = 7.07 rounded down,
+/// so the distance stays a lower bound).
+const STRAIGHT: u32 = 5;
+const DIAGONAL: u32 = 7;
 
 /// Where a path may go: the grid's blocked cells are off limits, except that within
 /// `start_slack` metres of the start only occupied cells are (a vehicle already inside
@@ -109,14 +119,59 @@ impl HybridAStar {
         HybridAStar::default()
     }
 
+    /// Dial's algorithm from the goal's cell over the cells not occupied (inflated
+    /// cells count as passable, so that the distance is a lower bound).
+    fn distance_field(&mut self, grid: &OccupancyGrid, goal: DVec2) {
+        let (nx, ny) = grid.dims();
+        self.field.clear();
+        self.field.resize(nx * ny, u32::MAX);
+        let Some(g) = grid.cell(goal) else { return };
+        let width = (DIAGONAL + 1) as usize;
+        self.buckets.resize_with(width, Vec::new);
+        self.buckets.iter_mut().for_each(Vec::clear);
+        self.field[g] = 0;
+        self.buckets[0].push(g);
+        let (mut d, mut pending) = (0u32, 1usize);
+        while pending > 0 {
+            let bucket = std::mem::take(&mut self.buckets[d as usize % width]);
+            for &c in &bucket {
+                pending -= 1;
+                if self.field[c] != d {
+                    continue;
+                }
+                let (x, y) = ((c % nx) as i64, (c / nx) as i64);
+                for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let (x2, y2) = (x + dx, y + dy);
+                    if x2 < 0 || y2 < 0 || x2 >= nx as i64 || y2 >= ny as i64 {
+                        continue;
+                    }
+                    let k = y2 as usize * nx + x2 as usize;
+                    let nd = d + if dx != 0 && dy != 0 { DIAGONAL } else { STRAIGHT };
+                    if !grid.occupied_cell(k) && nd < self.field[k] {
+                        self.field[k] = nd;
+                        self.buckets[nd as usize % width].push(k);
+                        pending += 1;
+                    }
+                }
+            }
+            let mut reuse = bucket;
+            reuse.clear();
+            if self.buckets[d as usize % width].is_empty() {
+                self.buckets[d as usize % width] = reuse;
+            }
+            d += 1;
+        }
+    }
+
     /// How many poses the last search expanded.
     pub fn last_expansions(&self) -> usize {
         self.expanded
     }
 
     /// A path from `start` to `goal` with turning radius `r` that keeps out of the
-    /// grid's blocked cells (see [`Free`] for the start's slack of `start_slack`
-    /// metres), or `None` within the node limit.
+    /// grid's blocked cells (within `start_slack` metres of the start only occupied
+    /// cells count, so that a vehicle inside an inflation can leave it), or `None`
+    /// within the node limit.
     pub fn plan(
         &mut self,
         grid: &OccupancyGrid,
@@ -135,8 +190,38 @@ impl HybridAStar {
             let h = p.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins;
             ((p.position.x / res).floor() as i64, (p.position.y / res).floor() as i64, (h as u32) % bins as u32)
         };
-        let heuristic =
+        let dubins =
             |p: Pose| DubinsPath::shortest(p, goal, r).map_or(p.position.distance(goal.position), |d| d.length());
+        // First with the Dubins bound alone and a quarter of the nodes: enough in open
+        // fields. Only if that fails, the grid distance (a sweep of the whole grid).
+        let quick = HybridConfig { node_limit: (config.node_limit / 4).max(1), ..*config };
+        if let Some(path) = self.search(&free, (start, goal), (r, step), &quick, &key, &dubins) {
+            return Some(path);
+        }
+        self.distance_field(grid, goal.position);
+        let field = std::mem::take(&mut self.field);
+        let grid_distance = |p: Pose| match grid.cell(p.position) {
+            // Off the grid: unknown, so only the straight line bounds it.
+            None => p.position.distance(goal.position),
+            Some(c) if field[c] == u32::MAX => f64::INFINITY,
+            // Less a cell's diagonal: the pose is anywhere in its cell.
+            Some(c) => (f64::from(field[c]) / f64::from(STRAIGHT) - std::f64::consts::SQRT_2).max(0.0) * res,
+        };
+        let heuristic = |p: Pose| dubins(p).max(grid_distance(p));
+        let found = self.search(&free, (start, goal), (r, step), config, &key, &heuristic);
+        self.field = field;
+        found
+    }
+
+    fn search(
+        &mut self,
+        free: &Free<'_>,
+        (start, goal): (Pose, Pose),
+        (r, step): (f64, f64),
+        config: &HybridConfig,
+        key: &dyn Fn(Pose) -> (i64, i64, u32),
+        heuristic: &dyn Fn(Pose) -> f64,
+    ) -> Option<Path> {
         self.nodes.clear();
         self.open.clear();
         self.closed.clear();
@@ -177,12 +262,16 @@ impl HybridAStar {
                 }
                 let pose = end_pose(&piece, n.pose);
                 let g = n.g + step;
+                let f = g + heuristic(pose);
+                if !f.is_finite() {
+                    continue;
+                }
                 if self.closed.get(&key(pose)).is_some_and(|c| *c <= g) {
                     continue;
                 }
                 let id = self.nodes.len() as u32;
                 self.nodes.push(Node { pose, g, parent: node, piece: Some(piece) });
-                self.open.push(Queued { f: g + heuristic(pose), node: id });
+                self.open.push(Queued { f, node: id });
             }
         }
         None
@@ -208,7 +297,7 @@ impl HybridAStar {
 mod tests {
     use super::*;
     use crate::tangent_graph::TangentGraph;
-    use geometry::{Circle, DVec2};
+    use geometry::Circle;
 
     fn grid_with(circles: &[Circle], clearance: f64) -> OccupancyGrid {
         let mut g = OccupancyGrid::new(DVec2::new(-20.0, -40.0), DVec2::new(140.0, 40.0), 0.5, clearance);

@@ -86,6 +86,16 @@ impl OccupancyGrid {
         self.resolution
     }
 
+    /// Cells along x and y.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Whether cell `c` (row-major) holds an obstacle seen.
+    pub fn occupied_cell(&self, c: usize) -> bool {
+        self.evidence[c] > 0
+    }
+
     fn set_evidence(&mut self, c: usize, value: i8) {
         let was = self.evidence[c] > 0;
         self.evidence[c] = value.clamp(-EVIDENCE_CAP, EVIDENCE_CAP);

@@ -64,7 +64,7 @@ impl PlannerChoice {
         match *self {
             PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, r, goal)),
             PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, r)),
-            PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor.range, sensor.field_of_view)),
+            PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor)),
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
             PlannerChoice::KnownGrid(c) => Box::new(KnownGridPlanner::new(world, c, r, start, goal)),
         }

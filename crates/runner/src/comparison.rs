@@ -2,7 +2,8 @@
 //! planner (and pooled over cells), the outcome rates with 95% Wilson intervals, the
 //! median and 90th percentile of each successful episode's length ratio to the
 //! shortest successful reference flight of the same cell and seed, and the mean
-//! replans (`comparison.csv`, deterministic); and the planner's compute per plan
+//! replans (`comparison.csv`, deterministic), the distribution of those ratios per
+//! planner (`comparison_ratio_ecdf.png`); and the planner's compute per plan
 //! (`comparison_timing.csv`, which differs from run to run).
 
 use std::collections::BTreeMap;
@@ -59,7 +60,8 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     let timing: Vec<TimingRecord> = read("timing.csv")?.deserialize().collect::<Result<_, _>>()?;
     // The shortest successful reference of each (cell, seed).
     let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
-    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success) {
+    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
+    {
         let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
         *e = e.min(r.flown_length.0);
     }
@@ -84,16 +86,35 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     let mut table = csv::Writer::from_writer(Vec::new());
     let mut times = csv::Writer::from_writer(Vec::new());
     table.write_record([
-        "cell", "parameters", "planner", "count", "success", "success_lo", "success_hi", "collision", "collision_lo",
-        "collision_hi", "timeout", "timeout_lo", "timeout_hi", "ratio_median", "ratio_p90", "ratios", "mean_replans",
+        "cell",
+        "parameters",
+        "planner",
+        "count",
+        "success",
+        "success_lo",
+        "success_hi",
+        "collision",
+        "collision_lo",
+        "collision_hi",
+        "timeout",
+        "timeout_lo",
+        "timeout_hi",
+        "ratio_median",
+        "ratio_p90",
+        "ratios",
+        "mean_replans",
     ])?;
     times.write_record(["cell", "planner", "mean_us_per_plan", "max_replan_us"])?;
+    let mut distributions: Vec<(String, Vec<f64>)> = Vec::new();
     for ((cell, p), mut row) in rows {
         let cell_text = cell.map_or("all".to_string(), |c| c.to_string());
         let parameters = cell.map_or(String::new(), |c| {
             experiment.cells[c].set.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";")
         });
         row.ratios.sort_by(f64::total_cmp);
+        if cell.is_none() {
+            distributions.push((names[p].clone(), row.ratios.clone()));
+        }
         let mut fields = vec![cell_text.clone(), parameters, names[p].clone(), row.count.to_string()];
         for k in 0..3 {
             let (rate, lo, hi) = wilson(row.outcomes[k], row.count);
@@ -108,6 +129,13 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
         times.write_record([cell_text, names[p].clone(), format!("{mean:.0}"), row.max_replan_us.to_string()])?;
     }
     crate::output::write(&dir.join("comparison.csv"), &table.into_inner().context("comparison buffer")?)?;
+    let drawing = crate::plot::TrendDrawing {
+        title: format!("{}: length ratio to the shorter reference, successful episodes", experiment.file.name),
+        x_label: "flown / shorter of the reference lengths".into(),
+        y_label: "fraction of successful episodes at or below".into(),
+        y_max: Some(1.0),
+    };
+    crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions, 2.0)?;
     crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)
 }
 

@@ -653,9 +653,10 @@ impl ResolvedPlanner {
         match self.kind {
             PlannerKind::Known => PlannerChoice::Known { clearance: self.clearance },
             PlannerKind::Online | PlannerKind::Fixed => PlannerChoice::Online(self.online),
-            PlannerKind::Bug => {
-                PlannerChoice::Bug(planner::BugConfig { safe_distance: self.online.safe_distance, standoff: self.standoff })
-            }
+            PlannerKind::Bug => PlannerChoice::Bug(planner::BugConfig {
+                safe_distance: self.online.safe_distance,
+                standoff: self.standoff,
+            }),
             PlannerKind::Grid => PlannerChoice::Grid(grid),
             PlannerKind::KnownGrid => PlannerChoice::KnownGrid(grid),
         }

@@ -596,6 +596,51 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     crate::output::commit(&tmp, file)
 }
 
+/// Draws the empirical distribution (ECDF) of each series' values into `file` (PNG):
+/// x from 1 to `x_max` (values above it run off the right edge), y the fraction of
+/// the series' episodes at or below x.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[(String, Vec<f64>)], x_max: f64) -> anyhow::Result<()> {
+    register_font();
+    let x0 = series.iter().flat_map(|(_, v)| v.first()).copied().fold(1.0, f64::min).min(1.0);
+    let tmp = crate::output::temporary(file);
+    {
+        let root = BitMapBackend::new(&tmp, (1200, 800)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&drawing.title, ("sans-serif", 28))
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(90)
+            .build_cartesian_2d((x0 - 0.01)..x_max, 0.0..1.02)
+            .map_err(err)?;
+        mesh(&mut chart, &drawing.x_label, &drawing.y_label)?;
+        for (i, (label, values)) in series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
+            let n = values.len().max(1) as f64;
+            // A staircase: up by 1/n at each value.
+            let mut pts = vec![(x0 - 0.01, 0.0)];
+            for (k, v) in values.iter().enumerate() {
+                let v = v.min(x_max);
+                pts.push((v, k as f64 / n));
+                pts.push((v, (k + 1) as f64 / n));
+            }
+            pts.push((x_max, values.len() as f64 / n));
+            chart
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(err)?
+                .label(format!("{label} ({} episodes)", values.len()))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        root.present().map_err(err)?;
+    }
+    crate::output::commit(&tmp, file)
+}
+
 /// The corner of the plot whose quarter holds the fewest points and bars, for the
 /// legend (ties go to the upper left).
 fn emptiest_corner(series: &[Series], (xa, xb): (f64, f64), (ya, yb): (f64, f64)) -> SeriesLabelPosition {

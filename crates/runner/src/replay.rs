@@ -46,7 +46,8 @@ pub struct Replay {
 /// A scene that cannot be built or a flight the planner refuses.
 pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: Option<f64>) -> anyhow::Result<Replay> {
     let cell = &experiment.cells[id.cell];
-    let world = world(experiment, cell, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
+    let world =
+        world(experiment, cell, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
     let planner = &cell.planners[id.planner];
     let safe = if planner.is_online() { planner.online.safe_distance } else { f64::NEG_INFINITY };
     let range = cell.sensor.range;

@@ -2,6 +2,7 @@
 #![allow(clippy::float_cmp)] // exact cases
 
 mod alloc;
+mod baselines;
 mod flights;
 mod known_map;
 mod robustness;

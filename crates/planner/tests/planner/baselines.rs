@@ -1,0 +1,100 @@
+//! The baselines on hand-made scenes they must pass: a wall across the way (both, at
+//! r = 3 and 8 m), and a channel with a side gap that needs a 135-degree turn (grid at
+//! r = 3 m). Every piece they fly and every path they hand the flight loop turns no
+//! tighter than r.
+
+use geometry::{DVec2, Pose, Segment};
+use planner::{BugConfig, FlightConfig, FlightLog, GridConfig, Outcome, PlannerChoice, Vehicle, fly};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sensor::{Obstacle, SensorConfig, World};
+
+fn fan() -> SensorConfig {
+    SensorConfig { rays: 31, field_of_view: 2.0 * std::f64::consts::FRAC_PI_3, ..SensorConfig::forward(30.0) }
+}
+
+fn config(turn_radius: f64, planner: PlannerChoice) -> FlightConfig {
+    FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius, body_radius: 0.0 },
+        sensor: fan(),
+        sensor_rate: 20.0,
+        planner,
+        max_time: None,
+    }
+}
+
+fn baselines() -> [(&'static str, PlannerChoice); 2] {
+    [("bug", PlannerChoice::Bug(BugConfig::default())), ("grid", PlannerChoice::Grid(GridConfig::default()))]
+}
+
+/// No arc flown or planned is tighter than `r`.
+fn assert_curvature(name: &str, log: &FlightLog, r: f64) {
+    let arcs = log
+        .flown_path(0.0)
+        .segments()
+        .to_vec()
+        .into_iter()
+        .chain(log.plans.iter().flat_map(|p| p.path.segments().to_vec()));
+    for s in arcs {
+        if let Segment::Arc(a) = s {
+            assert!(a.circle.radius >= r * (1.0 - 1e-12), "{name}: an arc of radius {} < {r}", a.circle.radius);
+        }
+    }
+}
+
+fn rectangle(x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
+    Obstacle::rectangle(DVec2::new((x0 + x1) / 2.0, (y0 + y1) / 2.0), x1 - x0, y1 - y0, 0.0).unwrap()
+}
+
+#[test]
+fn every_baseline_goes_round_a_wall() {
+    let world = World::new(vec![rectangle(59.0, -15.0, 61.0, 15.0)]);
+    let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, 0.0, 0.0));
+    for r in [3.0, 8.0] {
+        for (name, choice) in baselines() {
+            let log = fly(&world, start, goal, config(r, choice), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+            assert_eq!(log.outcome, Outcome::Success, "{name} at r = {r}: {:?}", log.metrics);
+            assert_curvature(name, &log, r);
+            println!("wall, r = {r}: {name} flew {:.1} m, {} replans", log.metrics.flown_length, log.metrics.replans);
+        }
+    }
+}
+
+/// A channel 12 m wide along +x (walls at y = ±6..8 from x = -10 to 150) with a 7 m gap
+/// in its north wall at x = 48..55, and behind the gap a corridor (5 m between its
+/// walls) leading away at 135 degrees: to take it the vehicle must turn 135 degrees
+/// inside the channel, which needs r (1 - cos 135°) = 1.7 r of width: 5.1 m at
+/// r = 3 m, 13.7 m at r = 8 m (the channel leaves 10 m beside a 1 m clearance). The goal is beyond the corridor, heading north.
+fn channel() -> (World, Pose, Pose) {
+    let dir = DVec2::new(-1.0, 1.0).normalize();
+    let normal = dir.perp();
+    let mouth = DVec2::new(51.5, 8.0);
+    let corridor_wall = |offset: f64| {
+        let c = mouth + 12.0 * dir + offset * normal;
+        Obstacle::rectangle(c, 24.0, 2.0, 3.0 * std::f64::consts::FRAC_PI_4).unwrap()
+    };
+    let world = World::new(vec![
+        rectangle(-10.0, 6.0, 48.0, 8.0),
+        rectangle(55.0, 6.0, 150.0, 8.0),
+        rectangle(-10.0, -8.0, 150.0, -6.0),
+        corridor_wall(3.5),
+        corridor_wall(-3.5),
+    ]);
+    (world, Pose::new(0.0, 0.0, 0.0), Pose::new(25.0, 50.0, std::f64::consts::FRAC_PI_2))
+}
+
+#[test]
+fn grid_takes_a_sharp_gap_at_r_3() {
+    // At r = 8 m the same scene is not a test yet: the planner goes through the gap
+    // heading north-east (the scene does not close that side) and meets the end of a
+    // corridor wall it saw too late (a collision, in the README's known limitations).
+    let (world, start, goal) = channel();
+    let search = planner::HybridConfig { node_limit: 60_000, ..planner::HybridConfig::default() };
+    let choice = PlannerChoice::Grid(GridConfig { clearance: 1.0, search, ..GridConfig::default() });
+    let log = fly(&world, start, goal, config(3.0, choice), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    assert_eq!(log.outcome, Outcome::Success, "r = 3: {:?}", log.metrics);
+    let through = log.flown_path(0.0).sample(0.5).all(|p| p.position.x < 100.0);
+    assert!(through, "r = 3 should leave the channel by the gap");
+    assert_curvature("grid", &log, 3.0);
+    println!("channel: grid flew {:.1} m at r = 3 through the gap", log.metrics.flown_length);
+}
