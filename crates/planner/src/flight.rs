@@ -543,8 +543,9 @@ impl<'w, P: Planner> Flight<'w, P> {
         let (world, body) = (self.world, v.body_radius);
         let mut collided = false;
         let mut clearance = self.metrics.min_clearance;
-        // One exact query per piece gives both the clearance and the collision.
-        let contact = body.max(sensor::CONTACT_EPS);
+        // One exact query per piece gives both the clearance and the collision; contact
+        // at exactly the body radius counts (SPEC §1).
+        let contact = body + sensor::CONTACT_EPS;
         let mut check = |segment: &Segment| {
             if let Some((_, d)) = world.segment_clearance(segment) {
                 clearance = clearance.min(d);

@@ -12,8 +12,8 @@ use parry2d_f64::query::Ray;
 
 use crate::obstacle::Obstacle;
 
-/// Distances below this many metres are contact: a path segment that comes this
-/// close to an obstacle with a zero body radius collides. Far below any length the
+/// Distances below this many metres (beyond the body radius) are contact: a path
+/// segment that comes within `body_radius + CONTACT_EPS` of an obstacle collides. Far below any length the
 /// planner works with, far above the round-off of coordinates of a few kilometres.
 pub const CONTACT_EPS: f64 = 1e-9;
 
@@ -151,11 +151,12 @@ impl World {
     }
 
     /// The obstacle a vehicle of `body_radius` metres flying `segment` collides with:
-    /// one closer than the body radius, or touched (closer than [`CONTACT_EPS`]).
-    /// Exact for lines and arcs; no sampling.
+    /// one closer than `body_radius + CONTACT_EPS` (SPEC §1: contact at exactly the body
+    /// radius counts, decided by the tolerance, not by round-off). Exact for lines and
+    /// arcs; no sampling.
     pub fn segment_collision(&self, segment: &Segment, body_radius: f64) -> Option<ObstacleId> {
         let (lo, hi) = segment.aabb();
-        let limit = body_radius.max(CONTACT_EPS);
+        let limit = body_radius + CONTACT_EPS;
         self.nearest_within(lo, hi, limit, |o| o.distance_to_segment(segment)).map(|(id, _)| id)
     }
 

@@ -201,3 +201,26 @@ fn a_detection_on_the_heading_line_after_a_left_arc_turns_right() {
     assert_eq!(decision, planner::Decision::Turn(Turn::Right));
     assert_eq!(planner.infeasible_replans(), 1);
 }
+
+#[test]
+fn riding_an_inflated_circle_at_exactly_the_body_radius_is_a_collision() {
+    // Regression (issue 14): a collision was `distance < body_radius.max(CONTACT_EPS)`,
+    // so a path exactly at the body radius (the known-map planner with clearance equal
+    // to the body radius hugs its avoidance circle) was decided by round-off: 4 such
+    // episodes succeeded and 4 collided in an audit. SPEC §1: contact counts, compared
+    // against body_radius + CONTACT_EPS.
+    let world = World::new(vec![Obstacle::circle(DVec2::new(60.0, 0.0), 8.0).unwrap()]);
+    let flight = |clearance: f64| {
+        let cfg = FlightConfig {
+            vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 1.0 },
+            planner: PlannerChoice::Known { clearance },
+            ..config(5.0, 15.0, EstimatorConfig::default())
+        };
+        fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap()
+    };
+    let touching = flight(1.0);
+    assert_eq!(touching.outcome, Outcome::Collision, "{:?}", touching.metrics);
+    assert!((touching.metrics.min_clearance - 1.0).abs() < 1e-9, "{:?}", touching.metrics);
+    let clear = flight(1.0 + 1e-6);
+    assert_eq!(clear.outcome, Outcome::Success, "{:?}", clear.metrics);
+}
