@@ -3,8 +3,8 @@
 //! clearance, planned with hybrid A*; a replan when a newly occupied cell's inflation
 //! meets the path ahead, and a full-rate turn away (the search retried after waits that
 //! double, from 5 ticks up to 160) when the search
-//! finds no path within its node limit. Also the map-knowing reference `known-grid`:
-//! the same search on the true obstacles, rasterised.
+//! finds no path within its node limit. Also the true map rasterised for the
+//! map-knowing reference `known-grid` ([`crate::KnownPlanner::on_grid`]).
 
 use geometry::{DVec2, Path, Pose, Turn, direction};
 use sensor::{SensorConfig, World};
@@ -227,70 +227,33 @@ impl Planner for GridPlanner {
     }
 }
 
-/// Hybrid A* on the true map: the obstacles rasterised into the grid (every cell
-/// whose centre is within half a cell's diagonal of an obstacle), planned once and
-/// flown without sensing. A reference where inflating obstacles to `r` (the tangent
+/// The true obstacles rasterised into a grid covering start, goal and every obstacle
+/// (every cell whose centre is within half a cell's diagonal of an obstacle), for
+/// hybrid A* on the true map: a reference where inflating obstacles to `r` (the tangent
 /// graph's family) closes corridors a vehicle can fly.
-#[derive(Debug)]
-pub struct KnownGridPlanner {
-    config: GridConfig,
-    turn_radius: f64,
-    grid: OccupancyGrid,
-    found: bool,
-}
-
-impl KnownGridPlanner {
-    /// For `world`, the grid covering start, goal and every obstacle.
-    pub fn new(world: &World, config: GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> KnownGridPlanner {
-        let corners = world.obstacles().iter().flat_map(|o| {
-            let (a, b) = o.aabb();
-            [a, b]
-        });
-        let points = [start.position, goal.position].into_iter().chain(corners);
-        let mut grid = grid_around(points, 4.0 * turn_radius + config.clearance, &config);
-        let res = config.resolution;
-        let touch = res * std::f64::consts::FRAC_1_SQRT_2;
-        for o in world.obstacles() {
-            let (a, b) = o.aabb();
-            let (a, b) = (a - DVec2::splat(res), b + DVec2::splat(res));
-            let (nx, ny) = (((b.x - a.x) / res).ceil() as usize, ((b.y - a.y) / res).ceil() as usize);
-            for j in 0..=ny {
-                for i in 0..=nx {
-                    // Cell centres of the grid's own lattice.
-                    let p = a + DVec2::new(i as f64, j as f64) * res;
-                    if o.signed_distance(p) <= touch {
-                        grid.mark_occupied(p);
-                    }
+pub(crate) fn true_map(world: &World, config: &GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> OccupancyGrid {
+    let corners = world.obstacles().iter().flat_map(|o| {
+        let (a, b) = o.aabb();
+        [a, b]
+    });
+    let points = [start.position, goal.position].into_iter().chain(corners);
+    let mut grid = grid_around(points, 4.0 * turn_radius + config.clearance, config);
+    let res = config.resolution;
+    let touch = res * std::f64::consts::FRAC_1_SQRT_2;
+    for o in world.obstacles() {
+        let (a, b) = o.aabb();
+        let (a, b) = (a - DVec2::splat(res), b + DVec2::splat(res));
+        let (nx, ny) = (((b.x - a.x) / res).ceil() as usize, ((b.y - a.y) / res).ceil() as usize);
+        for j in 0..=ny {
+            for i in 0..=nx {
+                // A lattice of the grid's spacing: one point in every cell it covers.
+                let p = a + DVec2::new(i as f64, j as f64) * res;
+                if o.signed_distance(p) <= touch {
+                    grid.mark_occupied(p);
                 }
             }
         }
-        grid.take_new();
-        KnownGridPlanner { config, turn_radius, grid, found: true }
     }
-}
-
-impl Planner for KnownGridPlanner {
-    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
-        let mut search = HybridAStar::new();
-        match search.plan(&self.grid, start, goal, self.turn_radius, 0.0, &self.config.search) {
-            Some(path) => Begin::Follow(path),
-            None => {
-                self.found = false;
-                Begin::NoPath
-            }
-        }
-    }
-
-    fn senses(&self) -> bool {
-        false
-    }
-
-    fn tick(&mut self, _: &Observation<'_>) -> Decision {
-        Decision::Keep
-    }
-
-    fn counters(&self) -> Counters {
-        let missed = u32::from(!self.found);
-        Counters { replans: missed, infeasible_replans: missed, detections: 0 }
-    }
+    grid.take_new();
+    grid
 }

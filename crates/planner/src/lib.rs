@@ -38,7 +38,7 @@ pub use flight::{
     Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Tick, TickDecision, Timing, Vehicle,
     turn_flown,
 };
-pub use grid_planner::{GridConfig, GridPlanner, KnownGridPlanner};
+pub use grid_planner::{GridConfig, GridPlanner};
 pub use hybrid_astar::{HybridAStar, HybridConfig};
 pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 pub use names::{Named, UnknownName};

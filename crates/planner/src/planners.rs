@@ -4,7 +4,9 @@
 //! - [`OnlinePlanner`]: the paper's algorithm (and, with `growth = 1`, the fixed-radius
 //!   baseline);
 //! - [`KnownPlanner`]: the known-map planner on the true obstacles' enclosing circles,
-//!   flown without sensing: the upper bound of quality.
+//!   flown without sensing (the upper bound of quality), or hybrid A* on the
+//!   rasterised true map;
+//! - [`BugPlanner`], [`GridPlanner`]: the baselines.
 
 use geometry::{DubinsPath, Pose};
 use rand::Rng;
@@ -13,8 +15,10 @@ use sensor::{SensorConfig, World};
 use crate::bug::{BugConfig, BugPlanner};
 use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
-use crate::grid_planner::{GridConfig, GridPlanner, KnownGridPlanner};
+use crate::grid_planner::{GridConfig, GridPlanner, true_map};
+use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
+use crate::occupancy::OccupancyGrid;
 use crate::online::{OnlineConfig, OnlinePlanner, ReplanEvent};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
 
@@ -33,7 +37,7 @@ pub enum PlannerChoice {
     Bug(BugConfig),
     /// Occupancy grid and hybrid A* ([`GridPlanner`]).
     Grid(GridConfig),
-    /// Hybrid A* on the true map ([`KnownGridPlanner`]): the second reference.
+    /// Hybrid A* on the true map ([`KnownPlanner::on_grid`]): the second reference.
     KnownGrid(GridConfig),
 }
 
@@ -66,7 +70,7 @@ impl PlannerChoice {
             PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, r)),
             PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor)),
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
-            PlannerChoice::KnownGrid(c) => Box::new(KnownGridPlanner::new(world, c, r, start, goal)),
+            PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, c, r, start, goal)),
         }
     }
 }
@@ -145,11 +149,22 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
     }
 }
 
-/// The known-map planner flown as a planner: plans once on the true obstacles'
-/// enclosing circles and flies that path without sensing.
+/// What a map-knowing planner plans on.
+#[derive(Debug)]
+enum KnownMap {
+    /// The tangent graph over the obstacles' avoidance circles.
+    Circles(Vec<geometry::Circle>),
+    /// Hybrid A* on the rasterised true map.
+    Grid(Box<OccupancyGrid>, HybridConfig),
+}
+
+/// A planner that knows the map: plans once at the start and flies that path without
+/// sensing. [`KnownPlanner::new`] is the tangent-graph reference (the known-map
+/// planner on the true obstacles' enclosing circles); [`KnownPlanner::on_grid`] the
+/// hybrid A* reference (`known-grid`).
 #[derive(Debug)]
 pub struct KnownPlanner {
-    circles: Vec<geometry::Circle>,
+    map: KnownMap,
     turn_radius: f64,
     found: bool,
 }
@@ -159,19 +174,26 @@ impl KnownPlanner {
     /// (and to at least `turn_radius`).
     pub fn new(world: &World, clearance: f64, turn_radius: f64) -> KnownPlanner {
         let circles = avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), clearance, turn_radius);
-        KnownPlanner { circles, turn_radius, found: true }
+        KnownPlanner { map: KnownMap::Circles(circles), turn_radius, found: true }
+    }
+
+    /// Hybrid A* on `world` rasterised at the config's resolution and inflated by its
+    /// clearance, over a grid covering start, goal and every obstacle.
+    pub fn on_grid(world: &World, config: GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> KnownPlanner {
+        let grid = true_map(world, &config, turn_radius, start, goal);
+        KnownPlanner { map: KnownMap::Grid(Box::new(grid), config.search), turn_radius, found: true }
     }
 }
 
 impl Planner for KnownPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
-        match TangentGraph::new().plan(start, goal, self.turn_radius, &self.circles) {
-            Ok(path) => Begin::Follow(path),
-            Err(_) => {
-                self.found = false;
-                Begin::NoPath
-            }
-        }
+        let r = self.turn_radius;
+        let path = match &self.map {
+            KnownMap::Circles(circles) => TangentGraph::new().plan(start, goal, r, circles).ok(),
+            KnownMap::Grid(grid, search) => HybridAStar::new().plan(grid, start, goal, r, 0.0, search),
+        };
+        self.found = path.is_some();
+        path.map_or(Begin::NoPath, Begin::Follow)
     }
 
     fn senses(&self) -> bool {

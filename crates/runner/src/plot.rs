@@ -518,6 +518,27 @@ pub struct TrendDrawing {
     pub y_max: Option<f64>,
 }
 
+/// A 1200 x 800 chart with the drawing's title and axes over `x` and `y`.
+fn xy_chart<'a, 'b>(
+    root: &DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    drawing: &TrendDrawing,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> anyhow::Result<Chart<'a, 'b>>
+where
+    'b: 'a,
+{
+    let mut chart = ChartBuilder::on(root)
+        .caption(&drawing.title, ("sans-serif", 28))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    mesh(&mut chart, &drawing.x_label, &drawing.y_label)?;
+    Ok(chart)
+}
+
 /// A data range with a margin, never below zero when the data are not (every swept
 /// key and every metric is non-negative).
 fn padded(lo: f64, hi: f64, fraction: f64, least: f64) -> (f64, f64) {
@@ -557,14 +578,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     {
         let root = BitMapBackend::new(&tmp, (1200, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&drawing.title, ("sans-serif", 28))
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(xa..xb, ya..yb)
-            .map_err(err)?;
-        mesh(&mut chart, &drawing.x_label, &drawing.y_label)?;
+        let mut chart = xy_chart(&root, drawing, (xa, xb), (ya, yb))?;
         let dx = (xb - xa) * 0.006;
         for (i, s) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
@@ -609,14 +623,7 @@ pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[(String, Vec<f64>)]
     {
         let root = BitMapBackend::new(&tmp, (1200, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&drawing.title, ("sans-serif", 28))
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d((x0 - 0.01)..x_max, 0.0..1.02)
-            .map_err(err)?;
-        mesh(&mut chart, &drawing.x_label, &drawing.y_label)?;
+        let mut chart = xy_chart(&root, drawing, (x0 - 0.01, x_max), (0.0, 1.02))?;
         for (i, (label, values)) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
             let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
