@@ -9,11 +9,12 @@
 //!    the side of the fan that sees more free range (a ray that hits nothing counts its
 //!    full range; a tie goes towards the goal's side, then left) and keeps the obstacle
 //!    on the other side.
-//! 2. *Follow:* `d` is the distance from the vehicle to the nearest remembered hit
-//!    point (the boundary as sensed: a distance that turning in place does not
-//!    change, unlike a ray's range). The curvature is `k = s · k_max · sat((ḋ + sat_{v/2}(χ (d - standoff))) / v)`
-//!    (`s = +1` with the obstacle on the left, `k_max = 1/r`, `χ = 0.5 /s`, the distance
-//!    term saturated at half the speed so that it closes in at 30 degrees): it turns
+//! 2. *Follow:* `d` is the nearest hit of the rays on the obstacle's side (and within
+//!    `fov/8` of the heading). The curvature is
+//!    `k = s · k_max · sat((ḋ + sat_{v/2}(χ (d - standoff))) / v)` (`s = +1` with the
+//!    obstacle on the left, `k_max = 1/r`, `χ = 0.5 /s`, the distance term saturated
+//!    at half the speed so that far from the boundary it closes in at 30 degrees rather
+//!    than turning at the full rate; `ḋ` from consecutive ticks): it turns
 //!    towards the boundary when moving away from it or too far, away when closing in
 //!    or too near. A hit straight ahead nearer than `standoff + 2r` turns away at the
 //!    full rate; no hit on that side turns towards it at the full rate (round a corner).
@@ -24,7 +25,7 @@
 //! Each start of following and each leave counts as a replan; hits within
 //! `safe_distance` are its detections.
 
-use geometry::{DVec2, DubinsPath, Path, Pose};
+use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
 use crate::error::{ConfigError, ConfigField, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
@@ -135,8 +136,12 @@ impl BugPlanner {
     fn obstacle_side(&self, o: &Observation<'_>) -> f64 {
         let half = f64::from(self.rays / 2);
         let free = |sign: f64| {
-            let hits: Vec<f64> = o.hits.iter().filter(|r| r.bearing * sign > 0.0).map(|r| r.hit.distance).collect();
-            hits.iter().sum::<f64>() + (half - hits.len() as f64).max(0.0) * self.sensor_range
+            let (count, sum) = o
+                .hits
+                .iter()
+                .filter(|r| r.bearing * sign > 0.0)
+                .fold((0.0, 0.0), |(n, total), r| (n + 1.0, total + r.hit.distance));
+            sum + (half - count).max(0.0) * self.sensor_range
         };
         let (left, right) = (free(1.0), free(-1.0));
         let turn_left = if (left - right).abs() > 1e-9 * (left + right) {
@@ -147,16 +152,17 @@ impl BugPlanner {
         if turn_left { -1.0 } else { 1.0 }
     }
 
-    fn distance_to_path(path: &Path, p: DVec2) -> f64 {
-        path.segments().iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min)
+    fn distance_to_path(segments: &[Segment], p: DVec2) -> f64 {
+        segments.iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min)
     }
 
     /// The Dubins path to the goal, if it keeps the standoff from every remembered hit
-    /// within sensor range.
-    fn clear_path(&self, pose: Pose) -> Option<Path> {
-        let path = DubinsPath::shortest(pose, self.goal, self.turn_radius).ok()?.to_path();
-        let near = self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range);
-        near.into_iter().all(|p| Self::distance_to_path(&path, *p) >= self.config.standoff).then_some(path)
+    /// within sensor range (checked on its three segments; a `Path` is made only for a
+    /// path that is flown).
+    fn clear_path(&self, pose: Pose) -> Option<DubinsPath> {
+        let dubins = DubinsPath::shortest(pose, self.goal, self.turn_radius).ok()?;
+        let mut near = self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range);
+        near.all(|p| Self::distance_to_path(dubins.segments(), *p) >= self.config.standoff).then_some(dubins)
     }
 
     fn follow(&mut self, o: &Observation<'_>, side: f64) -> f64 {
@@ -208,7 +214,8 @@ impl Planner for BugPlanner {
         let (goal_distance, side) = match self.mode {
             Mode::ToGoal => {
                 let on_path = o.hits.iter().find(|r| {
-                    r.hit.distance <= safe && Self::distance_to_path(&self.path, r.hit.point) < self.config.standoff
+                    r.hit.distance <= safe
+                        && Self::distance_to_path(self.path.segments(), r.hit.point) < self.config.standoff
                 });
                 if on_path.is_none() {
                     return Decision::Keep;
@@ -225,12 +232,12 @@ impl Planner for BugPlanner {
         let closer = o.pose.position.distance(self.goal.position) < goal_distance - PROGRESS;
         if closer
             && self.ticks.is_multiple_of(LEAVE_EVERY)
-            && let Some(path) = self.clear_path(o.pose)
+            && let Some(dubins) = self.clear_path(o.pose)
         {
             self.mode = Mode::ToGoal;
             self.counters.replans += 1;
-            self.path = path.clone();
-            return Decision::Follow(path);
+            self.path = dubins.to_path();
+            return Decision::Follow(self.path.clone());
         }
         Decision::Steer(self.follow(o, side))
     }

@@ -111,8 +111,8 @@ pub struct Metrics {
 pub struct Timing {
     /// Total planner time, microseconds.
     pub compute_us: f64,
-    /// The slowest single planner call that planned (a replan, a retry, or the initial
-    /// plan), microseconds.
+    /// The slowest single planner call that changed course (any decision but keep:
+    /// a replan, a retry, a turn or a steer) or made the first plan, microseconds.
     pub max_replan_us: f64,
 }
 

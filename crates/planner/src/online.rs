@@ -160,8 +160,6 @@ pub struct OnlinePlanner {
     infeasible: u32,
     detections: u32,
     events: Vec<ReplanEvent>,
-    /// The [`crate::Planner`] interface's hits as (point, distance), reused.
-    pub(crate) hit_buffer: Vec<(DVec2, f64)>,
 }
 
 impl OnlinePlanner {
@@ -184,7 +182,6 @@ impl OnlinePlanner {
             infeasible: 0,
             detections: 0,
             events: Vec::new(),
-            hit_buffer: Vec::new(),
         }
     }
 
@@ -241,10 +238,16 @@ impl OnlinePlanner {
     /// With a fan, every hit within the safe distance is a detection and joins the
     /// track in ray order; one new estimate (and one replan) is made if any of them is
     /// outside the avoidance circles, after all have joined.
-    pub fn tick(&mut self, now: f64, pose: Pose, hits: &[(DVec2, f64)], last_turn: Option<Turn>) -> Decision {
+    pub fn tick(
+        &mut self,
+        now: f64,
+        pose: Pose,
+        hits: impl IntoIterator<Item = (DVec2, f64)>,
+        last_turn: Option<Turn>,
+    ) -> Decision {
         let mut outside = false;
         let safe = self.config.safe_distance;
-        for &(p, _) in hits.iter().filter(|(_, d)| *d <= safe) {
+        for (p, _) in hits.into_iter().filter(|(_, d)| *d <= safe) {
             self.detections += 1;
             self.associate(now, p);
             outside |= !self.avoided(p);

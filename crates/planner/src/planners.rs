@@ -221,12 +221,8 @@ impl Planner for OnlinePlanner {
     }
 
     fn tick(&mut self, o: &Observation<'_>) -> Decision {
-        let mut hits = std::mem::take(&mut self.hit_buffer);
-        hits.clear();
-        hits.extend(o.hits.iter().map(|r| (r.hit.point, r.hit.distance)));
-        let decision = OnlinePlanner::tick(self, o.time, o.pose, &hits, o.turn_flown);
-        self.hit_buffer = hits;
-        decision
+        let hits = o.hits.iter().map(|r| (r.hit.point, r.hit.distance));
+        OnlinePlanner::tick(self, o.time, o.pose, hits, o.turn_flown)
     }
 
     fn counters(&self) -> Counters {

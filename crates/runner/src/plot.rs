@@ -412,10 +412,10 @@ pub struct Animation<'a> {
     pub speed: f64,
     /// Detections, with their times.
     pub detections: &'a [(f64, DVec2)],
-    /// Estimates, with the times they were made.
-    pub estimates: &'a [(f64, Circle)],
-    /// Planned paths, with the times they were made.
-    pub plans: &'a [(f64, Path)],
+    /// The replans, with the times their estimates were made.
+    pub replans: &'a [planner::ReplanEvent],
+    /// The planned paths, with the times they were made.
+    pub plans: &'a [planner::PlannedPath],
     /// The frames.
     pub frames: &'a [Frame],
     /// Milliseconds between frames.
@@ -429,7 +429,7 @@ pub struct Animation<'a> {
 /// A drawing or file error.
 pub fn animation(file: &FsPath, a: &Animation<'_>) -> anyhow::Result<()> {
     register_font();
-    let (lo, hi) = bounds(&a.scene, std::iter::once(a.flown).chain(a.plans.iter().map(|(_, p)| p)));
+    let (lo, hi) = bounds(&a.scene, std::iter::once(a.flown).chain(a.plans.iter().map(|p| &p.path)));
     let l = layout(lo, hi, 760, 0);
     let span = (l.hi - l.lo).max_element();
     let flown = path_points(a.flown);
@@ -462,9 +462,9 @@ fn draw_frame<'a, 'b: 'a>(
     let t = frame.time;
     draw_obstacles(chart, a.scene.world, false)?;
     let colour = PALETTE[0];
-    let estimates: Vec<Circle> = a.estimates.iter().filter(|(at, _)| *at <= t).map(|(_, c)| *c).collect();
+    let estimates: Vec<Circle> = a.replans.iter().filter(|e| e.time <= t).map(|e| e.estimate.circle).collect();
     draw_estimates(chart, &estimates, colour, true, false)?;
-    if let Some((_, plan)) = a.plans.iter().rev().find(|(at, _)| *at <= t) {
+    if let Some(plan) = a.plans.iter().rev().find(|p| p.time <= t).map(|p| &p.path) {
         let thin = ShapeStyle { color: colour.mix(0.5), filled: false, stroke_width: 1 };
         chart.draw_series(LineSeries::new(path_points(plan), thin)).map_err(err)?;
     }
@@ -611,8 +611,8 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
 }
 
 /// Draws the empirical distribution (ECDF) of each series' values into `file` (PNG):
-/// x from 1 to `x_max` (values above it run off the right edge), y the fraction of
-/// the series' episodes at or below x.
+/// x from the smallest value (1 at most) to `x_max` (values above it run off the right
+/// edge), y the fraction of the series' values at or below x.
 ///
 /// # Errors
 /// A drawing or file error.

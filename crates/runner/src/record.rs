@@ -164,7 +164,8 @@ pub struct TimingRecord {
     pub seed: u64,
     /// Total planner time, microseconds.
     pub compute_us: u64,
-    /// The slowest single planner call that planned, microseconds.
+    /// The slowest single planner call that changed course or made the first plan,
+    /// microseconds (see `planner::Timing`).
     pub max_replan_us: u64,
 }
 

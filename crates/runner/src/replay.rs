@@ -5,7 +5,7 @@
 use std::path::Path as FsPath;
 
 use anyhow::Context;
-use geometry::{Circle, DVec2};
+use geometry::DVec2;
 use planner::{Outcome, Tick, TickDecision};
 use sensor::World;
 use serde::Serialize;
@@ -33,10 +33,6 @@ pub struct Replay {
     pub detections: Vec<(f64, DVec2)>,
     /// The animation's frames (empty unless asked for).
     pub frames: Vec<Frame>,
-    /// The speed flown, m/s.
-    pub speed: f64,
-    /// The tick length, metres of flight.
-    pub step: f64,
 }
 
 /// Flies `id` of `experiment` on its jittered variant (`jittered`) or on the scene as
@@ -49,7 +45,7 @@ pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: 
     let world =
         world(experiment, cell, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
     let planner = &cell.planners[id.planner];
-    let safe = if planner.is_online() { planner.online.safe_distance } else { f64::NEG_INFINITY };
+    let safe = if planner.uses_safe_distance() { planner.online.safe_distance } else { f64::NEG_INFINITY };
     let range = cell.sensor.range;
     let (mut ticks, mut detections, mut frames) = (Vec::new(), Vec::new(), Vec::new());
     let mut next_frame = 0.0;
@@ -75,16 +71,7 @@ pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: 
     if frame_dt.is_some() {
         frames.push(Frame { time: m.flight_time, pose: episode.log.end, rays: Vec::new() });
     }
-    Ok(Replay {
-        id,
-        world,
-        episode,
-        ticks,
-        detections,
-        frames,
-        speed: cell.vehicle.speed,
-        step: cell.vehicle.speed / cell.sensor_rate,
-    })
+    Ok(Replay { id, world, episode, ticks, detections, frames })
 }
 
 /// One row of a trace.
@@ -137,23 +124,19 @@ pub fn write_trace(file: &FsPath, r: &Replay) -> anyhow::Result<()> {
     for t in &r.ticks {
         w.serialize(TraceRow::of(t))?;
     }
-    let end = r.episode.log.end;
-    let nan = Num(f64::NAN);
-    w.serialize(TraceRow {
-        t: Num(r.episode.log.metrics.flight_time),
-        x: Num(end.position.x),
-        y: Num(end.position.y),
-        heading: Num(end.heading),
-        hit_distance: nan,
-        detection: None,
+    // The end pose: a tick with nothing sensed or decided.
+    let end = Tick {
+        time: r.episode.log.metrics.flight_time,
+        pose: r.episode.log.end,
+        hit_distance: None,
+        detections: 0,
         track: None,
-        replan: None,
-        estimate_x: nan,
-        estimate_y: nan,
-        estimate_r: nan,
-        avoid_r: nan,
+        replan: false,
+        estimate: None,
+        avoidance_radius: None,
         decision: None,
-    })?;
+    };
+    w.serialize(TraceRow::of(&end))?;
     crate::output::write(file, &w.into_inner().context("trace buffer")?)
 }
 
@@ -164,8 +147,10 @@ fn contact(r: &Replay, experiment: &Experiment) -> Option<DVec2> {
         return None;
     }
     let path = r.episode.log.flown_path(experiment.start.heading);
-    let body = experiment.cells[r.id.cell].vehicle.body_radius + sensor::CONTACT_EPS;
-    let from = (path.length() - r.step).max(0.0);
+    let cell = &experiment.cells[r.id.cell];
+    let body = cell.vehicle.body_radius + sensor::CONTACT_EPS;
+    // The last tick's motion.
+    let from = (path.length() - cell.vehicle.speed / cell.sensor_rate).max(0.0);
     let mut best: Option<(f64, DVec2)> = None;
     for i in 0..=CONTACT_SAMPLES {
         let s = from + (path.length() - from) * i as f64 / CONTACT_SAMPLES as f64;
@@ -223,8 +208,6 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
 pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f64) -> anyhow::Result<()> {
     let log = &r.episode.log;
     let flown = log.flown_path(experiment.start.heading);
-    let estimates: Vec<(f64, Circle)> = log.replans.iter().map(|e| (e.time, e.estimate.circle)).collect();
-    let plans: Vec<(f64, geometry::Path)> = log.plans.iter().map(|p| (p.time, p.path.clone())).collect();
     let scene = SceneDrawing {
         title: title(experiment, r),
         world: &r.world,
@@ -235,10 +218,10 @@ pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f
     let animation = Animation {
         scene,
         flown: &flown,
-        speed: r.speed,
+        speed: experiment.cells[r.id.cell].vehicle.speed,
         detections: &r.detections,
-        estimates: &estimates,
-        plans: &plans,
+        replans: &log.replans,
+        plans: &log.plans,
         frames: &r.frames,
         frame_ms: (frame_dt * 1000.0).round().clamp(20.0, 10_000.0) as u32,
     };

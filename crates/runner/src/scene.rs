@@ -78,9 +78,11 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
     if let Some(field) = &experiment.field {
         // A cell may set the obstacle count: the same seed places the same first
         // obstacles, so a denser field holds the sparser one.
-        let count = cell.field_count.unwrap_or(field.count);
-        let field = sensor::FieldSpec { count, ..field.clone() };
-        let random = field.generate(mix(&[experiment.file.seed, seed, 2]))?;
+        let seed = mix(&[experiment.file.seed, seed, 2]);
+        let random = match cell.field_count {
+            Some(count) if count != field.count => sensor::FieldSpec { count, ..field.clone() }.generate(seed)?,
+            _ => field.generate(seed)?,
+        };
         obstacles.extend(random.obstacles().iter().cloned());
     }
     Ok(World::new(obstacles))

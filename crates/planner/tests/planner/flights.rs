@@ -197,7 +197,7 @@ fn a_detection_on_the_heading_line_after_a_left_arc_turns_right() {
     let pose = path.pose_at(0.1).unwrap();
     let mut planner = planner::OnlinePlanner::new(OnlineConfig::default(), 5.0, Pose::new(200.0, 0.0, 0.0));
     let hit = pose.position + pose.direction();
-    let decision = planner.tick(0.0, pose, &[(hit, 1.0)], planner::turn_flown(&path, 0.0, 0.1));
+    let decision = planner.tick(0.0, pose, [(hit, 1.0)], planner::turn_flown(&path, 0.0, 0.1));
     assert_eq!(decision, planner::Decision::Turn(Turn::Right));
     assert_eq!(planner.infeasible_replans(), 1);
 }
