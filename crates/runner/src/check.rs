@@ -121,7 +121,13 @@ pub fn compare(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Moved>
     let mut episodes = csv::Writer::from_writer(Vec::new());
     let mut timing = csv::Writer::from_writer(Vec::new());
     let mut totals = Totals::new(experiment);
-    sweep::run(experiment, 0, Writers { episodes: &mut episodes, timing: &mut timing }, &mut totals, &|_| {})?;
+    sweep::run(
+        experiment,
+        0..experiment.episode_count(),
+        Writers { episodes: &mut episodes, timing: &mut timing },
+        &mut totals,
+        &|_| {},
+    )?;
     let new_episodes = String::from_utf8(episodes.into_inner().context("csv buffer")?)?;
     let new_summary = String::from_utf8(report::summary_csv(experiment, &totals)?)?;
     let name = experiment.file.name.as_str();

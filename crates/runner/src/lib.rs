@@ -18,5 +18,6 @@ pub mod replay;
 pub mod report;
 pub mod resume;
 pub mod scene;
+pub mod shard;
 pub mod stats;
 pub mod sweep;

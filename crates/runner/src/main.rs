@@ -11,6 +11,7 @@ use geometry::Segment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use runner::config::Experiment;
 use runner::report::RunInfo;
+use runner::shard::{self, ShardSpec};
 use runner::sweep::{self, EpisodeId, Totals, Writers};
 use runner::{output, replay, report, resume, scene};
 
@@ -19,7 +20,7 @@ use runner::{output, replay, report, resume, scene};
     name = "runner",
     version,
     about = "Batch experiments for Dubins-path obstacle avoidance: seeded, parallel, reproducible.",
-    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
+    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n  runner experiments/sweep.toml --shard 2/3 --out /tmp/s/shard-2\n  runner merge --out /tmp/s /tmp/s/shard-1 /tmp/s/shard-2 /tmp/s/shard-3\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
@@ -40,6 +41,11 @@ struct Cli {
     /// and run the rest (the result is identical to an uninterrupted run).
     #[arg(long)]
     resume: bool,
+    /// Run only slice K of N of the episode order (contiguous blocks of nearly equal
+    /// size) into --out: episodes.csv, timing.csv and a shard manifest.json, no
+    /// summary or figures; `runner merge` joins the slices.
+    #[arg(long, value_name = "K/N", requires = "out")]
+    shard: Option<ShardSpec>,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -64,6 +70,22 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+    },
+    /// Joins the shard folders of one experiment (`runner EXP --shard K/N`) into
+    /// exactly what a single run writes: episodes.csv, summary.csv, manifest.json and
+    /// the figures, byte for byte (timing.csv concatenated; run.json records the
+    /// shards). A missing, duplicated, foreign or truncated shard is exit 2 with
+    /// nothing written.
+    Merge {
+        /// Output folder.
+        #[arg(long, required = true)]
+        out: PathBuf,
+        /// Worker threads for the figures (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// The shard folders, in any order.
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
     },
     /// Flies one episode and prints one `column=value` line per episodes.csv column.
     /// With --cell or --seed: that episode of the experiment (its scene variant),
@@ -118,6 +140,7 @@ fn main() -> ExitCode {
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly(args)) => fly(args),
         Some(Command::Check { experiments, results, threads }) => check(experiments, results, *threads),
+        Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
         None => run(&cli),
     };
     match result {
@@ -286,8 +309,8 @@ fn output_dir(cli: &Cli, experiment: &Experiment) -> Result<PathBuf, Failure> {
     Ok(dir)
 }
 
-fn progress_bar(cli: &Cli, experiment: &Experiment) -> ProgressBar {
-    let bar = ProgressBar::new(experiment.episode_count());
+fn progress_bar(cli: &Cli, experiment: &Experiment, episodes: u64) -> ProgressBar {
+    let bar = ProgressBar::new(episodes);
     if cli.no_progress || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
@@ -327,22 +350,17 @@ fn reopen(file: &Path, keep: u64) -> Result<std::fs::File, Failure> {
 fn open_partials(
     cli: &Cli,
     experiment: &Experiment,
+    ids: std::ops::Range<u64>,
     p: &Partials,
 ) -> Result<(Totals, u64, [std::fs::File; 2]), Failure> {
+    let key = shard::resume_fingerprint(experiment, cli.shard);
     if cli.resume {
-        let resumed = resume::read(experiment, &p.episodes, &p.timing).map_err(bad_input)?;
+        let resumed = resume::read(experiment, ids.clone(), &key, &p.episodes, &p.timing).map_err(bad_input)?;
         let files = [reopen(&p.episodes, resumed.valid_bytes)?, reopen(&p.timing, resumed.timing_bytes)?];
-        eprintln!(
-            "{}: resuming after {} of {} episodes",
-            experiment.file.name,
-            resumed.done,
-            experiment.episode_count()
-        );
+        eprintln!("{}: resuming after {} of {} episodes", experiment.file.name, resumed.done, ids.end - ids.start);
         return Ok((resumed.totals, resumed.done, files));
     }
-    std::fs::write(&p.meta, resume::fingerprint(&experiment.source))
-        .with_context(|| format!("cannot write {}", p.meta.display()))
-        .map_err(bad_input)?;
+    std::fs::write(&p.meta, key).with_context(|| format!("cannot write {}", p.meta.display())).map_err(bad_input)?;
     let create =
         |f: &Path| std::fs::File::create(f).with_context(|| format!("cannot write {}", f.display())).map_err(bad_input);
     Ok((Totals::new(experiment), 0, [create(&p.episodes)?, create(&p.timing)?]))
@@ -352,9 +370,24 @@ fn writer(file: std::fs::File, with_header: bool) -> csv::Writer<std::io::BufWri
     csv::WriterBuilder::new().has_headers(with_header).from_writer(std::io::BufWriter::new(file))
 }
 
+/// The episode ids this run flies: all, or its shard's slice.
+fn run_ids(cli: &Cli, experiment: &Experiment, path: &Path) -> Result<std::ops::Range<u64>, Failure> {
+    let total = experiment.episode_count();
+    match cli.shard {
+        None => Ok(0..total),
+        Some(s) if s.n > total => Err(bad_input(anyhow::anyhow!(
+            "{}: --shard {s}: the experiment has {total} episodes, fewer than {} shards",
+            path.display(),
+            s.n
+        ))),
+        Some(s) => Ok(s.range(total)),
+    }
+}
+
 fn run(cli: &Cli) -> Result<(), Failure> {
     let path = cli.experiment.as_ref().expect("clap requires the experiment");
     let experiment = load(path)?;
+    let ids = run_ids(cli, &experiment, path)?;
     let dir = output_dir(cli, &experiment)?;
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.
@@ -365,19 +398,27 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         scene::world(&experiment, cell, first, true)
             .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
     }
-    let bar = progress_bar(cli, &experiment);
+    if cli.shard.is_some() {
+        // A shard folder holds a manifest only once the shard has finished.
+        match std::fs::remove_file(dir.join("manifest.json")) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(run_failed(e)),
+            _ => {}
+        }
+    }
+    let bar = progress_bar(cli, &experiment, ids.end - ids.start);
     let (csv_file, timing_file) = (dir.join("episodes.csv"), dir.join("timing.csv"));
     let episodes = output::temporary(&csv_file);
     let partials = Partials { meta: resume::meta_file(&episodes), timing: output::temporary(&timing_file), episodes };
     let clock = Instant::now();
-    let (mut totals, done, [episodes_out, timing_out]) = open_partials(cli, &experiment, &partials)?;
+    let (mut totals, done, [episodes_out, timing_out]) = open_partials(cli, &experiment, ids.clone(), &partials)?;
     bar.inc(done);
     {
         // A header only into a file that has none yet (a resumed one keeps its own).
         let mut episodes = writer(episodes_out, done == 0 && !has_content(&partials.episodes));
         let mut timing = writer(timing_out, done == 0 && !has_content(&partials.timing));
         let out = Writers { episodes: &mut episodes, timing: &mut timing };
-        pool.install(|| sweep::run(&experiment, done, out, &mut totals, &|n| bar.inc(n))).map_err(run_failed)?;
+        let rest = ids.start + done..ids.end;
+        pool.install(|| sweep::run(&experiment, rest, out, &mut totals, &|n| bar.inc(n))).map_err(run_failed)?;
         if totals.episodes == 0 {
             return Err(run_failed(anyhow::anyhow!("no episodes were run")));
         }
@@ -389,13 +430,62 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let _ = std::fs::remove_file(&partials.meta);
     bar.finish_and_clear();
     let wall = clock.elapsed().as_secs_f64();
-    finish(
-        &experiment,
-        &totals,
-        &dir,
-        RunInfo { wall_time_s: wall, episodes_flown: totals.episodes - done, resumed: done, threads },
-        &pool,
-    )
+    let run = RunInfo {
+        wall_time_s: wall,
+        episodes_flown: totals.episodes - done,
+        resumed: done,
+        threads,
+        shards: cli.shard.map_or(serde_json::Value::Null, |s| serde_json::json!({ "k": s.k, "n": s.n })),
+    };
+    match cli.shard {
+        None => finish(&experiment, &totals, &dir, run, &pool),
+        Some(s) => {
+            report::run_json(&experiment, &run, &dir.join("run.json")).map_err(run_failed)?;
+            shard::write_manifest(&experiment, s, &dir).map_err(run_failed)?;
+            eprintln!(
+                "{} shard {s}: episodes {}..{}, {} successes, {} collisions, {} timeouts in {:.2} s ({} threads) -> {}",
+                experiment.file.name,
+                ids.start,
+                ids.end,
+                totals.successes,
+                totals.collisions,
+                totals.timeouts,
+                wall,
+                threads,
+                dir.display()
+            );
+            Ok(())
+        }
+    }
+}
+
+/// Joins shard folders into the single-machine outputs in `out`.
+fn merge(out: &Path, threads: Option<usize>, dirs: &[PathBuf]) -> Result<(), Failure> {
+    let (pool, threads) = pool(threads)?;
+    let clock = Instant::now();
+    let merged = shard::load(dirs).map_err(|e| bad_input(e.context("merge")))?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("output folder {} cannot be created", out.display()))
+        .map_err(bad_input)?;
+    output::write(&out.join("episodes.csv"), &merged.episodes).map_err(run_failed)?;
+    output::write(&out.join("timing.csv"), &merged.timing).map_err(run_failed)?;
+    // The array's wall time if its tasks ran side by side: the slowest shard's.
+    let wall = |r: &shard::ShardRun| r.run.as_ref().and_then(|v| v["wall_time_s"].as_f64()).unwrap_or(f64::NAN);
+    let shards: Vec<serde_json::Value> = merged
+        .shards
+        .iter()
+        .map(|r| serde_json::json!({ "dir": r.dir, "k": r.manifest.shard.k, "n": r.manifest.shard.n, "run": r.run }))
+        .collect();
+    let run = RunInfo {
+        wall_time_s: merged.shards.iter().map(wall).fold(0.0, f64::max),
+        episodes_flown: merged.totals.episodes,
+        resumed: 0,
+        threads,
+        shards: serde_json::Value::Array(shards),
+    };
+    finish(&merged.experiment, &merged.totals, out, run, &pool)?;
+    eprintln!("merge: {} shards joined in {:.2} s", merged.shards.len(), clock.elapsed().as_secs_f64());
+    Ok(())
 }
 
 /// Whether a partial file already holds bytes (a resumed run cut before its header).

@@ -145,6 +145,9 @@ pub struct RunInfo {
     pub resumed: u64,
     /// Worker threads.
     pub threads: usize,
+    /// The shard this run was (`{"k", "n"}`), the shards a merge joined (one entry per
+    /// shard: its folder, K and `run.json`), or null for a whole run.
+    pub shards: serde_json::Value,
 }
 
 /// The git revision of the checkout holding `dir`, if git knows it.
@@ -158,7 +161,8 @@ fn host() -> Option<String> {
     Some(name.trim().to_string()).filter(|n| !n.is_empty())
 }
 
-/// Writes `run.json`: wall time, episodes per second, threads, host, git revision.
+/// Writes `run.json`: wall time, episodes per second, threads, host, git revision,
+/// shards.
 ///
 /// # Errors
 /// An I/O error.
@@ -173,7 +177,7 @@ pub fn run_json(experiment: &Experiment, run: &RunInfo, file: &Path) -> anyhow::
         "threads": run.threads,
         "host": host(),
         "git_revision": git_revision(dir),
-        "shards": serde_json::Value::Null,
+        "shards": run.shards,
     });
     crate::output::write(file, serde_json::to_string_pretty(&value)?.as_bytes())
 }

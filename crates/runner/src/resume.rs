@@ -4,6 +4,7 @@
 //! from the first missing episode. The deterministic files are byte-identical to an
 //! uninterrupted run's.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -12,17 +13,28 @@ use crate::config::Experiment;
 use crate::record::EpisodeRecord;
 use crate::sweep::{Totals, episodes};
 
-/// The fingerprint of an experiment's source text and of this runner's executable
-/// (its bytes, so a rebuild with other code counts as another runner): a partial run
-/// is resumed only by the same experiment and the same runner.
-pub fn fingerprint(source: &str) -> String {
-    let exe = std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
+/// A 64-bit FNV-1a hash of `bytes`, as 16 hex digits.
+pub fn fnv(bytes: impl IntoIterator<Item = u8>) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in source.bytes().chain(exe) {
+    for b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     format!("{h:016x}")
+}
+
+/// The fingerprint of this runner's executable (its bytes, so a rebuild with other
+/// code counts as another runner; the crate version where the executable cannot be
+/// read).
+pub fn runner_fingerprint() -> String {
+    let exe = std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
+    fnv(exe)
+}
+
+/// The fingerprint of an experiment's source text and of this runner's executable:
+/// a partial run is resumed only by the same experiment and the same runner.
+pub fn fingerprint(source: &str) -> String {
+    fnv(format!("{}{}", fnv(source.bytes()), runner_fingerprint()).into_bytes())
 }
 
 /// Where the fingerprint of the run that wrote `partial` is kept.
@@ -48,48 +60,78 @@ fn whole_lines(bytes: &[u8]) -> usize {
     bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1)
 }
 
-/// Reads the partial CSVs `partial` (episodes) and `timing` of `experiment`.
+/// Reads the partial CSVs `partial` (episodes) and `timing` of the episodes `ids` of
+/// `experiment`, written by the run whose resume fingerprint is `expected`.
 ///
 /// # Errors
-/// A missing or mismatched fingerprint (the experiment or runner changed), a header
-/// or row that does not belong to this experiment's episode order.
-pub fn read(experiment: &Experiment, partial: &Path, timing: &Path) -> anyhow::Result<Resumed> {
+/// A missing or mismatched fingerprint (the experiment, the shard or the runner
+/// changed), a header or row that does not belong to these episodes.
+pub fn read(
+    experiment: &Experiment,
+    ids: Range<u64>,
+    expected: &str,
+    partial: &Path,
+    timing: &Path,
+) -> anyhow::Result<Resumed> {
     let meta = meta_file(partial);
     let recorded = std::fs::read_to_string(&meta)
         .with_context(|| format!("no interrupted run to resume ({} is missing)", meta.display()))?;
-    if recorded.trim() != fingerprint(&experiment.source) {
-        bail!("the experiment file or the runner changed since the interrupted run; run again without --resume");
+    if recorded.trim() != expected {
+        bail!(
+            "the experiment file, the shard or the runner changed since the interrupted run; run again without --resume"
+        );
     }
     let bytes = std::fs::read(partial).with_context(|| format!("cannot read {}", partial.display()))?;
     let valid = whole_lines(&bytes);
     let mut totals = Totals::new(experiment);
-    let mut done = 0;
-    if valid > 0 {
-        let mut reader = csv::Reader::from_reader(&bytes[..valid]);
-        let header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-        if header != EpisodeRecord::columns() {
-            bail!("{} does not have the episodes.csv header", partial.display());
-        }
-        let mut order = episodes(experiment);
-        for record in reader.deserialize::<EpisodeRecord>() {
-            let row = done + 1;
-            let record = record.with_context(|| format!("{}: row {row} is damaged", partial.display()))?;
-            let Some(episode) = order.next() else { bail!("{} has more rows than the experiment", partial.display()) };
-            let planner = &experiment.cells[episode.cell].planners[episode.planner].name;
-            if record.cell != episode.cell || record.seed != episode.seed || record.planner != *planner {
-                bail!(
-                    "{}: row {row} is not episode {} (cell {}, seed {}, planner {planner})",
-                    partial.display(),
-                    episode.id,
-                    episode.cell,
-                    episode.seed
-                );
-            }
-            totals.add(episode, &record);
-            done += 1;
-        }
-    }
+    let done = count_rows(experiment, ids, &bytes[..valid], partial, &mut totals)?;
     Ok(Resumed { done, totals, valid_bytes: valid as u64, timing_bytes: timing_prefix(timing, done)? })
+}
+
+/// Checks that the rows of the episodes CSV `bytes` (read from `file`; a header and
+/// whole lines, or nothing) are the first episodes of `ids` in order, adds them to
+/// `totals` and returns how many there are.
+///
+/// # Errors
+/// A header other than `episodes.csv`'s, a damaged row, a row that is not the next
+/// episode, or more rows than `ids` holds.
+pub fn count_rows(
+    experiment: &Experiment,
+    ids: Range<u64>,
+    bytes: &[u8],
+    file: &Path,
+    totals: &mut Totals,
+) -> anyhow::Result<u64> {
+    let mut done = 0;
+    if bytes.is_empty() {
+        return Ok(0);
+    }
+    let mut reader = csv::Reader::from_reader(bytes);
+    let header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
+    if header != EpisodeRecord::columns() {
+        bail!("{} does not have the episodes.csv header", file.display());
+    }
+    let mut order = episodes(experiment).skip(ids.start as usize).take(ids.end.saturating_sub(ids.start) as usize);
+    for record in reader.deserialize::<EpisodeRecord>() {
+        let row = done + 1;
+        let record = record.with_context(|| format!("{}: row {row} is damaged", file.display()))?;
+        let Some(episode) = order.next() else {
+            bail!("{} has more rows than its {} episodes", file.display(), ids.end - ids.start)
+        };
+        let planner = &experiment.cells[episode.cell].planners[episode.planner].name;
+        if record.cell != episode.cell || record.seed != episode.seed || record.planner != *planner {
+            bail!(
+                "{}: row {row} is not episode {} (cell {}, seed {}, planner {planner})",
+                file.display(),
+                episode.id,
+                episode.cell,
+                episode.seed
+            );
+        }
+        totals.add(episode, &record);
+        done += 1;
+    }
+    Ok(done)
 }
 
 /// The bytes of `timing` that hold its header and first `rows` rows (the timing rows

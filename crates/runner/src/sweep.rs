@@ -244,24 +244,26 @@ pub struct Writers<'a, W: Write> {
     pub timing: &'a mut csv::Writer<W>,
 }
 
-/// Runs every episode with id at least `skip` on the current rayon pool, writing rows
-/// in id order and calling `progress` once per finished episode.
+/// Runs the episodes with ids in `ids` (a range of the fixed order) on the current
+/// rayon pool, writing rows in id order and calling `progress` once per finished
+/// episode.
 ///
 /// # Errors
 /// The first episode that fails, or a write error.
 pub fn run<W: Write>(
     experiment: &Experiment,
-    skip: u64,
+    ids: std::ops::Range<u64>,
     out: Writers<'_, W>,
     totals: &mut Totals,
     progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<()> {
-    let mut ids: Vec<EpisodeId> = Vec::with_capacity(BATCH);
-    let mut all = episodes(experiment).skip(skip as usize).peekable();
+    let mut batch: Vec<EpisodeId> = Vec::with_capacity(BATCH);
+    let mut all =
+        episodes(experiment).skip(ids.start as usize).take(ids.end.saturating_sub(ids.start) as usize).peekable();
     while all.peek().is_some() {
-        ids.clear();
-        ids.extend(all.by_ref().take(BATCH));
-        let done: Vec<Result<Episode, String>> = ids
+        batch.clear();
+        batch.extend(all.by_ref().take(BATCH));
+        let done: Vec<Result<Episode, String>> = batch
             .par_iter()
             .map(|&e| {
                 let r = run_episode(experiment, e);
@@ -277,7 +279,7 @@ pub fn run<W: Write>(
             out.timing.serialize(&episode.timing)?;
         }
         out.timing.flush()?;
-        for (id, episode) in ids.iter().zip(&done) {
+        for (id, episode) in batch.iter().zip(&done) {
             out.episodes.serialize(&episode.record)?;
             totals.add(*id, &episode.record);
         }
