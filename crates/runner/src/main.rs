@@ -46,6 +46,10 @@ struct Cli {
     /// summary or figures; `runner merge` joins the slices.
     #[arg(long, value_name = "K/N", requires = "out")]
     shard: Option<ShardSpec>,
+    /// Check the experiment (and the shard) and print the episodes it would run;
+    /// run nothing and write nothing.
+    #[arg(long)]
+    dry_run: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -388,7 +392,6 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let path = cli.experiment.as_ref().expect("clap requires the experiment");
     let experiment = load(path)?;
     let ids = run_ids(cli, &experiment, path)?;
-    let dir = output_dir(cli, &experiment)?;
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.
     let first = experiment.file.seeds.start;
@@ -398,6 +401,19 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         scene::world(&experiment, cell, first, true)
             .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
     }
+    if cli.dry_run {
+        let shard = cli.shard.map_or(String::new(), |s| format!(" shard {s}:"));
+        println!(
+            "{}:{shard} episodes {}..{} of {} ({} cells)",
+            experiment.file.name,
+            ids.start,
+            ids.end,
+            experiment.episode_count(),
+            experiment.cells.len()
+        );
+        return Ok(());
+    }
+    let dir = output_dir(cli, &experiment)?;
     if cli.shard.is_some() {
         // A shard folder holds a manifest only once the shard has finished.
         match std::fs::remove_file(dir.join("manifest.json")) {

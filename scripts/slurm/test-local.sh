@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The Slurm test (CI runs it after the README's test command): on a real single-node
+# Slurm started here, run an experiment as a job array of shards plus the dependent
+# merge with scripts/slurm/submit.sh, and compare every deterministic output with a
+# single-machine run byte for byte. Then kill one shard's runner part-way, resubmit
+# that array index with scripts/slurm/resume.sh, and compare the new merge again.
+# The cluster is stopped whatever happens; each wait is bounded (5 minutes).
+#
+#   scripts/slurm/test-local.sh [EXP.toml [N]]      (default experiments/sweep.toml 4)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+EXP=${1:-experiments/sweep.toml}
+N=${2:-4}
+WORK=$(mktemp -d /tmp/dubins-slurm-test.XXXXXX)
+export DUBINS_SLURM_DIR=$WORK/cluster
+export SLURM_CONF=$DUBINS_SLURM_DIR/slurm.conf
+cleanup() {
+    scripts/slurm/local-cluster.sh stop || true
+    rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+fail() {
+    echo "slurm test: FAILED: $*" >&2
+    for f in "$WORK"/array/logs/*.log "$DUBINS_SLURM_DIR"/slurmctld.log; do
+        [[ -f $f ]] && { echo "--- $f" >&2; tail -20 "$f" >&2; }
+    done
+    exit 1
+}
+
+# The state of a job (for an array, the first task not yet done, else COMPLETED).
+job_state() {
+    scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2 | sort -u |
+        grep -v '^COMPLETED$' | head -1 || true
+}
+
+wait_for() {
+    local job=$1 t0=$SECONDS state
+    while ((SECONDS - t0 < 300)); do
+        state=$(job_state "$job")
+        case $state in
+        "") return 0 ;; # every task COMPLETED
+        PENDING | CONFIGURING | RUNNING | COMPLETING) sleep 0.2 ;;
+        *) fail "job $job is $state ($(scontrol -o show job "$job" | grep -o 'Reason=[^ ]*' | sort -u | tr '\n' ' '))" ;;
+        esac
+    done
+    fail "job $job did not finish in 5 minutes"
+}
+
+same_outputs() {
+    local single=$1 merged=$2 n=0
+    for f in "$single"/*; do
+        local name
+        name=$(basename "$f")
+        [[ $name == timing.csv || $name == run.json ]] && continue
+        cmp -s "$f" "$merged/$name" || fail "$name differs between the single run and the merge in $merged"
+        n=$((n + 1))
+    done
+    ((n >= 3)) || fail "only $n deterministic files to compare"
+    diff <(cut -d, -f1-3 "$single/timing.csv") <(cut -d, -f1-3 "$merged/timing.csv") >/dev/null ||
+        fail "timing.csv rows differ in order"
+    echo "slurm test: $n deterministic files identical to the single run ($(cd "$single" && ls | grep -v -e timing.csv -e run.json | tr '\n' ' '))"
+}
+
+id_of() { grep "^$1=" | cut -d= -f2; }
+
+cargo build --release --quiet -p runner
+export RUNNER_BIN=$PWD/target/release/runner
+"$RUNNER_BIN" "$EXP" --out "$WORK/single" --no-progress
+
+t0=$SECONDS
+scripts/slurm/local-cluster.sh start >/dev/null
+echo "slurm test: cluster up in $((SECONDS - t0)) s (packages included)"
+
+t0=$SECONDS
+ids=$(scripts/slurm/submit.sh "$EXP" "$N" "$WORK/array")
+merge=$(id_of merge <<<"$ids")
+wait_for "$(id_of array <<<"$ids")"
+wait_for "$merge"
+echo "slurm test: $N shards and the merge done in $((SECONDS - t0)) s"
+same_outputs "$WORK/single" "$WORK/array"
+
+# A task killed part-way (as a node failure or a time limit would): its runner is
+# SIGKILLed once a batch of rows is on disk, then just that index is resubmitted.
+K=2
+rm -rf "$WORK/array/shard-$K" "$WORK/array/episodes.csv" "$WORK/array/summary.csv"
+"$WORK/array/bin/runner" "$WORK/array/experiment/$(basename "$EXP")" --shard "$K/$N" --threads 1 \
+    --out "$WORK/array/shard-$K" --no-progress 2>/dev/null &
+pid=$!
+partial=$WORK/array/shard-$K/.episodes.partial.csv
+for _ in $(seq 3000); do
+    [[ -f $partial ]] && (($(wc -l <"$partial") > 10)) && break
+    kill -0 $pid 2>/dev/null || break
+    sleep 0.01
+done
+kill -9 $pid 2>/dev/null || fail "shard $K finished before it could be killed"
+wait $pid 2>/dev/null || true
+rows=$(($(wc -l <"$partial") - 1))
+[[ ! -e $WORK/array/shard-$K/manifest.json ]] || fail "a killed shard has a manifest"
+ids=$(scripts/slurm/resume.sh "$WORK/array" "$K")
+wait_for "$(id_of array <<<"$ids")"
+wait_for "$(id_of merge <<<"$ids")"
+grep -q "resuming after $rows " "$WORK/array/logs/shard-$K.log" || fail "shard $K did not resume after $rows episodes"
+echo "slurm test: shard $K killed after $rows episodes, resumed on Slurm"
+same_outputs "$WORK/single" "$WORK/array"
+echo "slurm test: passed"
