@@ -8,7 +8,7 @@
 //!
 //! ```text
 //! $ printf '0,0,0,1,1,1.5707963267948966,1\n' | cargo run --release -p geometry --example dubins
-//! 1.5707963267948966,LSL
+//! 1.5707963267948966,LSR
 //! ```
 
 use std::io::{self, BufRead, BufWriter, Write};
@@ -105,7 +105,8 @@ mod tests {
         for input in [rows.to_string(), format!("x0,y0,th0,x1,y1,th1,rho\n{rows}")] {
             let (code, out, err) = answer(&input);
             assert_eq!(code, 0, "{err}");
-            assert_eq!(out, "1.5707963267948966,LSL\n10.000000000000000,LSL\n");
+            // (The quarter turn to fl(π/2) is LSR at its tangency: LSL itself, taken exactly, loops.)
+            assert_eq!(out, "1.5707963267948966,LSR\n10.000000000000000,LSL\n");
         }
     }
 

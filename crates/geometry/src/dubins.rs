@@ -28,6 +28,26 @@ use crate::tangent::TangentSetup;
 /// round-off.
 const CCC_EPS: f64 = 1e-12;
 
+/// A query goes to the double-double solver ([`crate::dubins_dd`]) when a quantity that
+/// decides it is within this fraction of the squared coordinate scale of zero: the
+/// squared tangent length of some CSC word (circles nearly coinciding or touching),
+/// or `|D|²/4 - 4r²` of a CCC word (near its feasibility limit). Centres carry
+/// round-off of ~1e-16 of the scale, so below 1e-10 of it `f64` may pick the wrong
+/// branch or lose more than 1e-9 of length to the square root; above, it cannot.
+const FRAGILE: f64 = 1e-10;
+
+/// Sweeps within this of zero or of a full turn (radians) also go to the
+/// double-double solver: with the tangent direction good to ~1e-11 rad away from the
+/// [`FRAGILE`] cases, only there can round-off turn a zero sweep into a full circle
+/// or back.
+const FRAGILE_SWEEP: f64 = 1e-9;
+
+/// Whether an `f64` answer's arcs leave its word in doubt.
+fn sweeps_fragile(word: DubinsWord, sweeps: [f64; 3]) -> bool {
+    let near = |a: f64| !(FRAGILE_SWEEP..=std::f64::consts::TAU - FRAGILE_SWEEP).contains(&a);
+    near(sweeps[0]) || near(sweeps[2]) || (word.is_ccc() && near(sweeps[1]))
+}
+
 /// The six Dubins words: L = left turn, R = right turn, S = straight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[allow(clippy::upper_case_acronyms)]
@@ -116,6 +136,9 @@ struct Ends {
     radius: f64,
     /// `[start or goal][left or right]`.
     circles: [[DirectedCircle; 2]; 2],
+    /// The size of the coordinates and the radius, which sets the round-off of the
+    /// circle centres.
+    scale: f64,
 }
 
 impl Ends {
@@ -137,6 +160,7 @@ impl Ends {
                 [circle(start.position, h0, Turn::Left), circle(start.position, h0, Turn::Right)],
                 [circle(goal.position, h1, Turn::Left), circle(goal.position, h1, Turn::Right)],
             ],
+            scale: start.position.abs().max_element().max(goal.position.abs().max_element()) + radius,
         })
     }
 
@@ -208,11 +232,13 @@ impl Candidate {
 struct Candidates {
     items: [Candidate; 8],
     len: usize,
+    /// Whether some candidate sits where `f64` cannot decide (see [`FRAGILE`]).
+    fragile: bool,
 }
 
 impl Candidates {
     fn new() -> Candidates {
-        Candidates { items: [Candidate::NONE; 8], len: 0 }
+        Candidates { items: [Candidate::NONE; 8], len: 0, fragile: false }
     }
 
     #[inline]
@@ -230,6 +256,9 @@ impl Candidates {
         let last = ends.circle(1, t1);
         let (a0, a1, r) = (ends.start_angle, ends.goal_angle, ends.radius);
         let setup = TangentSetup::new(&first, &last);
+        // Near-coincident circles (outer words) or near-touching ones (inner words):
+        // the tangent's direction or existence is round-off.
+        self.fragile |= setup.length_sq.abs() <= FRAGILE * ends.scale * ends.scale;
         let candidate = if setup.is_degenerate(&first, &last) {
             let h1 = ends.goal_direction;
             let lower_bound = r * sweep_lower_bound(a0, a1, t0);
@@ -259,6 +288,9 @@ impl Candidates {
         let d = last.center - first.center;
         let d2 = d.length_squared();
         let reach = 4.0 * r;
+        // Near the limit |D| = 4r the middle circle's position is a square root of a
+        // difference that cancels.
+        self.fragile |= (0.25 * d2 - 4.0 * r * r).abs() <= FRAGILE * ends.scale * ends.scale;
         if d2 > reach * reach * (1.0 + CCC_EPS) {
             return;
         }
@@ -321,13 +353,6 @@ impl Candidates {
             }
         }
     }
-
-    /// The shortest candidate as a path.
-    fn best(mut self, ends: &Ends) -> Option<DubinsPath> {
-        let mut best = None;
-        self.improve(ends, &mut best);
-        best.map(|(_, sweeps, c)| c.into_path(ends, sweeps))
-    }
 }
 
 impl DubinsPath {
@@ -345,7 +370,9 @@ impl DubinsPath {
     /// // A quarter turn on one circle: no needless loop.
     /// let path = DubinsPath::shortest(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 1.0, FRAC_PI_2), 1.0)?;
     /// assert!((path.length() - FRAC_PI_2).abs() < 1e-12);
-    /// assert_eq!(path.word().to_string(), "LSL");
+    /// // Straight ahead.
+    /// let path = DubinsPath::shortest(Pose::new(0.0, 0.0, 0.0), Pose::new(5.0, 0.0, 0.0), 1.0)?;
+    /// assert_eq!((path.length(), path.word().to_string().as_str()), (5.0, "LSL"));
     /// # Ok::<(), geometry::GeometryError>(())
     /// ```
     pub fn shortest(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
@@ -367,8 +394,23 @@ impl DubinsPath {
         // LSL always has a candidate (the outer tangent of two circles of one radius
         // turning the same way always exists, of zero length when they coincide); none
         // comes out only when the arithmetic overflowed.
-        let (_, sweeps, candidate) = best.ok_or(GeometryError::NotRepresentable)?;
-        finish(candidate.into_path(&ends, sweeps), goal)
+        let fast = best.filter(|(_, sweeps, c)| !candidates.fragile && !sweeps_fragile(c.word, *sweeps));
+        if let Some(path) = fast.and_then(|(_, sweeps, c)| finish(c.into_path(&ends, sweeps), goal).ok()) {
+            return Ok(path);
+        }
+        exact(&ends, goal).ok_or(GeometryError::NotRepresentable)
+    }
+
+    /// [`DubinsPath::shortest`] decided in double-double arithmetic whatever the
+    /// query (the fallback it takes where `f64` cannot decide), for tests and
+    /// comparisons.
+    ///
+    /// # Errors
+    /// As [`DubinsPath::shortest`].
+    #[doc(hidden)]
+    pub fn shortest_double_double(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        exact(&ends, goal).ok_or(GeometryError::NotRepresentable)
     }
 
     /// The shortest path of one given word.
@@ -378,14 +420,12 @@ impl DubinsPath {
     /// has no path between these poses at this radius.
     pub fn with_word(start: Pose, goal: Pose, turn_radius: f64, word: DubinsWord) -> Result<DubinsPath, GeometryError> {
         let ends = Ends::new(start, goal, turn_radius)?;
-        let mut candidates = Candidates::new();
-        if word.is_ccc() {
-            candidates.add_ccc(&ends, word, false);
-        } else {
-            candidates.add_csc(&ends, word);
-        }
-        let path = candidates.best(&ends).ok_or(GeometryError::WordInfeasible { word })?;
-        finish(path, goal)
+        let path = match fast_word(&ends, goal, word) {
+            Some(answer) => answer,
+            None => crate::dubins_dd::each_word(start, goal, turn_radius)[word_index(word)]
+                .and_then(|e| exact_path(&ends, goal, e)),
+        };
+        path.ok_or(GeometryError::WordInfeasible { word })
     }
 
     /// The path of each word, in the order of [`DubinsWord::ALL`], `None` for words
@@ -394,13 +434,19 @@ impl DubinsPath {
     /// # Errors
     /// As [`DubinsPath::shortest`].
     pub fn each_word(start: Pose, goal: Pose, turn_radius: f64) -> Result<[Option<DubinsPath>; 6], GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        let fast = DubinsWord::ALL.map(|w| fast_word(&ends, goal, w));
+        if fast.iter().all(Option::is_some) {
+            return Ok(fast.map(Option::flatten));
+        }
+        // One double-double pass serves every word the f64 pass could not decide.
+        let exact = crate::dubins_dd::each_word(start, goal, turn_radius);
         let mut out = [None; 6];
-        for (slot, word) in out.iter_mut().zip(DubinsWord::ALL) {
-            match DubinsPath::with_word(start, goal, turn_radius, word) {
-                Ok(p) => *slot = Some(p),
-                Err(GeometryError::WordInfeasible { .. }) => {}
-                Err(e) => return Err(e),
-            }
+        for (i, slot) in out.iter_mut().enumerate() {
+            *slot = match fast[i] {
+                Some(answer) => answer,
+                None => exact[i].and_then(|e| exact_path(&ends, goal, e)),
+            };
         }
         Ok(out)
     }
@@ -463,6 +509,50 @@ impl DubinsPath {
     }
 }
 
+/// The index of `word` in [`DubinsWord::ALL`].
+fn word_index(word: DubinsWord) -> usize {
+    DubinsWord::ALL.iter().position(|w| *w == word).expect("ALL holds every word")
+}
+
+/// The `f64` answer for one word: `Some(path or None for an infeasible word)` when
+/// the `f64` pass decides it, `None` when the double-double solver must.
+fn fast_word(ends: &Ends, goal: Pose, word: DubinsWord) -> Option<Option<DubinsPath>> {
+    let mut candidates = Candidates::new();
+    if word.is_ccc() {
+        candidates.add_ccc(ends, word, false);
+    } else {
+        candidates.add_csc(ends, word);
+    }
+    let mut best = None;
+    candidates.improve(ends, &mut best);
+    if candidates.fragile {
+        return None;
+    }
+    match best {
+        None => Some(None),
+        Some((_, sweeps, _)) if sweeps_fragile(word, sweeps) => None,
+        Some((_, sweeps, c)) => finish(c.into_path(ends, sweeps), goal).ok().map(Some),
+    }
+}
+
+/// A double-double answer as a path (`None` if `f64` cannot hold it).
+fn exact_path(ends: &Ends, goal: Pose, e: crate::dubins_dd::Exact) -> Option<DubinsPath> {
+    let candidate = Candidate {
+        word: e.word,
+        enter: e.enter,
+        leave: e.leave,
+        middle: e.middle,
+        line: e.line,
+        lower_bound: e.length,
+    };
+    finish(candidate.into_path(ends, e.sweeps), goal).ok()
+}
+
+/// The shortest path decided in double-double (`None`: an overflow).
+fn exact(ends: &Ends, goal: Pose) -> Option<DubinsPath> {
+    exact_path(ends, goal, crate::dubins_dd::shortest(ends.start, goal, ends.radius)?)
+}
+
 /// Relative slack of the final sanity check `length >= |goal - start|`.
 const CHORD_EPS: f64 = 1e-9;
 
@@ -506,23 +596,30 @@ mod tests {
         }
     }
 
-    // Regression: the classic C implementation (and its Rust port) answers 2π + π/2
-    // here because a zero-length first arc comes out as mod2pi(-ε) = 2π - ε.
+    // The quarter turn to heading fl(π/2), which is 6.1e-17 short of the tangent.
+    // Taken exactly, LSL must then loop (5π/2: its last arc turns 2π - 3e-17) and
+    // LSR's squared tangent length is -3.7e-33 (a product of two round-offs): within
+    // the double-double solver's zero band, so LSR counts as tangent and the shortest
+    // is the quarter turn. (The classic C implementation answers 5π/2 for the
+    // shortest: its zero first arc comes out as mod2pi(-ε) = 2π - ε.)
     #[test]
     fn quarter_turn_has_no_extra_loop() {
-        let p = DubinsPath::shortest(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 1.0, FRAC_PI_2), 1.0).unwrap();
+        let (a, b) = (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 1.0, FRAC_PI_2));
+        let p = DubinsPath::shortest(a, b, 1.0).unwrap();
         assert!(close(p.length(), FRAC_PI_2), "{}", p.length());
-        let lsl = DubinsPath::with_word(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 1.0, FRAC_PI_2), 1.0, DubinsWord::LSL)
-            .unwrap();
-        assert!(close(lsl.length(), FRAC_PI_2));
+        let lsl = DubinsPath::with_word(a, b, 1.0, DubinsWord::LSL).unwrap();
+        assert!(close(lsl.length(), 2.5 * PI), "{}", lsl.length());
     }
 
     #[test]
     fn u_turn_hand_computed() {
         // Reverse direction 2r to the left: a half circle, length πr.
+        // (Several words tie within 1e-15 here: LSL, RLR and LSR at its tangency.)
         let p = DubinsPath::shortest(Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 4.0, PI), 2.0).unwrap();
         assert!(close(p.length(), 2.0 * PI));
-        assert_eq!(p.word(), DubinsWord::LSL);
+        let lsl =
+            DubinsPath::with_word(Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 4.0, PI), 2.0, DubinsWord::LSL).unwrap();
+        assert!(close(lsl.length(), 2.0 * PI) || close(lsl.length(), 3.0 * 2.0 * PI), "{}", lsl.length());
     }
 
     #[test]

@@ -25,7 +25,9 @@
 //! ```
 
 mod angle;
+mod dd;
 mod dubins;
+mod dubins_dd;
 mod error;
 mod fit;
 mod path;

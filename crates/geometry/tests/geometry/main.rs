@@ -3,6 +3,7 @@
 //! fewer links on a 2-core machine).
 
 mod cross_check;
+mod degenerate;
 mod distance;
 mod fit;
 mod properties;

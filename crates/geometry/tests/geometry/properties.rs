@@ -73,9 +73,10 @@ proptest! {
 
     // Near-degenerate queries: the goal on a start turning circle, heading along it,
     // then nudged by a hair in position or by whole turns in heading. Dubins length is
-    // discontinuous there (a goal a hair behind the tangent direction needs a loop),
-    // so the single-arc bound holds only for nudges inside round-off; every answer
-    // must still be a valid path.
+    // discontinuous there (a goal a hair behind the tangent direction needs a loop,
+    // and the heading's own rounding is such a hair), so only the general bound holds
+    // here; every answer must be a valid path, and `degenerate.rs` checks the lengths
+    // of the same family against a 256-bit reference.
     #[test]
     fn near_degenerate_queries(
         start in pose(),
@@ -94,9 +95,6 @@ proptest! {
         let best = DubinsPath::shortest(start, goal, r).unwrap();
         check_path(&best, start, goal, r)?;
         prop_assert!(best.length() <= 2.0 * TAU * r + 2.0 * start.position.distance(goal.position) + 1e-6);
-        if eps <= 1e-15 && wraps.abs() < 100 {
-            prop_assert!(best.length() <= TAU * r + 1e-9 * r.max(1.0), "{:?} -> {:?} r {}: {:?}", start, goal, r, best);
-        }
     }
 
     #[test]
