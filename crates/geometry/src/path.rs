@@ -101,6 +101,15 @@ impl Path {
     /// its heading at its start: what a vehicle flies between two ticks. Allocates
     /// nothing.
     pub fn pieces(&self, s0: f64, s1: f64) -> impl Iterator<Item = (Segment, f64)> + '_ {
+        self.spans(s0, s1).map(|(i, t0, t1)| {
+            let segment = &self.segments[i];
+            (segment.slice(t0, t1), self.headings[i] + segment.heading_change_at(t0))
+        })
+    }
+
+    /// The same stretch as [`Path::pieces`], as `(segment index, t0, t1)`: the metres
+    /// along each segment it covers. Allocates nothing.
+    pub fn spans(&self, s0: f64, s1: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
         let s0 = s0.clamp(0.0, self.length);
         let s1 = s1.clamp(s0, self.length);
         let first = self.offsets.partition_point(|&o| o <= s0).saturating_sub(1);
@@ -110,9 +119,7 @@ impl Path {
                 return None;
             }
             let segment = &self.segments[i];
-            let (t0, t1) = ((s0 - offset).max(0.0), (s1 - offset).min(segment.length()));
-            let heading = self.headings[i] + segment.heading_change_at(t0);
-            Some((segment.slice(t0, t1), heading))
+            Some((i, (s0 - offset).max(0.0), (s1 - offset).min(segment.length())))
         })
     }
 

@@ -67,6 +67,7 @@ fn episode(c: &mut Criterion) {
         sensor_rate: 20.0,
         planner: PlannerChoice::Online(OnlineConfig::default()),
         max_time: None,
+        stepping: Default::default(),
     };
     c.bench_function("episode/online_10_obstacles", |b| {
         b.iter(|| {

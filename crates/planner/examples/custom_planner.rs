@@ -67,6 +67,7 @@ fn fly_swerve(world: &World) -> planner::FlightLog {
         sensor: SensorConfig::forward(30.0),
         sensor_rate: 20.0,
         max_time: None,
+        stepping: Default::default(),
     };
     let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, 0.0, 0.0));
     let swerve = Swerve { turn_radius: 5.0, goal, near: 12.0, last_blocked: None, counters: Counters::default() };

@@ -28,6 +28,43 @@ pub struct Vehicle {
     pub body_radius: f64,
 }
 
+/// How the flight loop checks each tick's motion for collision and clearance.
+///
+/// Both give the same outcomes, counts, lengths and times; `min_clearance` agrees to
+/// round-off (it is the same exact minimum, taken over differently cut pieces).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stepping {
+    /// Every tick queries the world for the exact piece it flew and casts every ray
+    /// (the reference).
+    Ticks,
+    /// On a planned path, the next window of a segment (100 ticks of travel, or to the
+    /// segment's end) is queried once whole: a window that clears every obstacle by
+    /// more than the contact distance cannot collide anywhere, so its ticks are not
+    /// queried, and the clearance of what was flown of the segment's clear windows is
+    /// one query when the vehicle leaves it (or the episode ends). With the paper's
+    /// sensor (one forward ray, no noise or dropout) on a line, one ray cast down the
+    /// line tells which ticks can see anything, and those are cast against that one
+    /// obstacle only, bit for bit the readings of a full cast. Crowded windows, free
+    /// turning or steering, and fans are checked every tick as with
+    /// [`Stepping::Ticks`].
+    #[default]
+    Events,
+}
+
+impl Named for Stepping {
+    const WHAT: &'static str = "stepping";
+    const ALL: &'static [Stepping] = &[Stepping::Events, Stepping::Ticks];
+
+    fn name(self) -> &'static str {
+        match self {
+            Stepping::Ticks => "ticks",
+            Stepping::Events => "events",
+        }
+    }
+}
+
+crate::impl_named!(Stepping);
+
 /// Everything an episode needs besides the world, the poses and the planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightSetup {
@@ -39,6 +76,8 @@ pub struct FlightSetup {
     pub sensor_rate: f64,
     /// Time limit, seconds; `None`: ten times the straight-line time.
     pub max_time: Option<f64>,
+    /// How each tick's motion is checked.
+    pub stepping: Stepping,
 }
 
 impl FlightSetup {
@@ -287,6 +326,57 @@ pub struct Flight<'w, P: Planner> {
     done: Option<Outcome>,
     /// Per-tick buffer, allocated once.
     readings: Vec<sensor::Reading>,
+    /// What [`Stepping::Events`] knows of the current path's segments.
+    deferred: Deferred,
+}
+
+/// What [`Stepping::Events`] knows of the current path: a window of one segment
+/// (segment index, metres along it up to which) checked whole and found to clear every
+/// obstacle, or found not to (its ticks are then checked one by one), the stretch
+/// flown in clear windows since it was last measured, and the forward ray of the line
+/// being flown.
+#[derive(Debug, Clone, Copy, Default)]
+struct Deferred {
+    clear: Option<(usize, f64)>,
+    crowded: Option<(usize, f64)>,
+    /// (segment index, the segment, metres along it from, to).
+    pending: Option<(usize, Segment, f64, f64)>,
+    /// The forward ray cast once down the line segment being flown.
+    ray: Option<LineRay>,
+}
+
+/// Ticks of travel a [`Stepping::Events`] window covers: long enough that the
+/// per-tick queries become a few per hundred ticks, short enough that one window's
+/// query stays local (a 2 km line is not one query over every obstacle beside it).
+const WINDOW_TICKS: f64 = 100.0;
+
+/// One ray cast from where the vehicle entered a line segment, along it, as far as
+/// the segment's end plus the sensor range (and a margin): every later tick's forward
+/// ray on that line starts on this ray with nothing between (the vehicle flew there
+/// without contact), so it can only hit this ray's first obstacle. A tick whose ray
+/// cannot reach it reads nothing; one that may is cast against that one obstacle
+/// from its own origin, the very computation the world's cast ends in, so the
+/// readings are bit for bit those of a full cast.
+#[derive(Debug, Clone, Copy)]
+struct LineRay {
+    segment: usize,
+    origin: geometry::DVec2,
+    direction: geometry::DVec2,
+    hit: Option<sensor::RayHit>,
+}
+
+/// Relative slack on a [`LineRay`]'s reach and on the test whether a tick's ray can
+/// reach its hit: far above the round-off of the distances (~1e-14), so that the
+/// decision to skip a tick's cast is never a close call.
+const REACH_MARGIN: f64 = 1e-6;
+
+impl Deferred {
+    /// The clearance of the pending stretch (`None`: none, or no obstacles), which is
+    /// then measured.
+    fn flush(&mut self, world: &World) -> Option<f64> {
+        let (_, segment, t0, t1) = self.pending.take()?;
+        world.segment_clearance(&segment.slice(t0, t1)).map(|(_, d)| d)
+    }
 }
 
 impl<'w, P: Planner> Flight<'w, P> {
@@ -358,6 +448,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             },
             done,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
+            deferred: Deferred::default(),
         })
     }
 
@@ -412,7 +503,9 @@ impl<'w, P: Planner> Flight<'w, P> {
     fn sense_and_decide<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         let senses = self.planner.senses();
         if senses {
-            self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+            if !self.sense_along_line() {
+                self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+            }
         } else {
             self.readings.clear();
         }
@@ -441,6 +534,45 @@ impl<'w, P: Planner> Flight<'w, P> {
             Decision::Steer(_) => TickDecision::Steer,
         });
         self.act(decision);
+    }
+
+    /// With [`Stepping::Events`], the paper's sensor (one forward ray, no noise or
+    /// dropout, so no generator draws to keep in step) on a line segment of the
+    /// planned path: the readings from the segment's one [`LineRay`]. Returns whether
+    /// it sensed.
+    fn sense_along_line(&mut self) -> bool {
+        let c = *self.sensor.config();
+        if self.setup.stepping != Stepping::Events || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 {
+            return false;
+        }
+        let Mode::Follow { path, s } = &self.mode else { return false };
+        let Some((i, t, _)) = path.spans(*s, *s).next() else { return false };
+        let Segment::Line(line) = path.segments()[i] else { return false };
+        let bearing = c.bearing(0);
+        let direction = geometry::direction(self.pose.heading + bearing);
+        let ray = match self.deferred.ray {
+            Some(r) if r.segment == i && r.direction == direction => r,
+            _ => {
+                let reach = (line.length - t).max(0.0) + c.range + REACH_MARGIN * (1.0 + c.range);
+                let hit = self.world.cast_ray(self.pose.position, direction, reach);
+                let r = LineRay { segment: i, origin: self.pose.position, direction, hit };
+                self.deferred.ray = Some(r);
+                r
+            }
+        };
+        self.readings.clear();
+        if let Some(h) = ray.hit {
+            let ahead = h.distance - (self.pose.position - ray.origin).dot(direction);
+            if ahead <= c.range + REACH_MARGIN * (1.0 + c.range)
+                && let Some((distance, normal)) =
+                    self.world.obstacle(h.obstacle).cast_ray(self.pose.position, direction, c.range)
+            {
+                let point = self.pose.position + distance * direction;
+                let hit = sensor::RayHit { distance, point, obstacle: h.obstacle, normal };
+                self.readings.push(sensor::Reading { bearing, hit });
+            }
+        }
+        true
     }
 
     fn act(&mut self, decision: Decision) {
@@ -479,6 +611,11 @@ impl<'w, P: Planner> Flight<'w, P> {
 
     /// Replaces the mode, logging what was flown of the old one.
     fn switch(&mut self, mode: Mode) {
+        // What `Stepping::Events` knew was of the old path.
+        if let Some(d) = self.deferred.flush(self.world) {
+            self.metrics.min_clearance = self.metrics.min_clearance.min(d);
+        }
+        self.deferred = Deferred::default();
         match std::mem::replace(&mut self.mode, mode) {
             Mode::Follow { path, s } => {
                 if s > 0.0 {
@@ -507,8 +644,37 @@ impl<'w, P: Planner> Flight<'w, P> {
                 // (and an extra tick) before the goal.
                 let finishing = path.length() - *s <= step;
                 let end = if finishing { path.length() } else { *s + step };
-                for (piece, _) in path.pieces(*s, end) {
-                    check(&piece);
+                let events = self.setup.stepping == Stepping::Events;
+                let contact = self.setup.vehicle.body_radius + sensor::CONTACT_EPS;
+                for (i, t0, t1) in path.spans(*s, end) {
+                    let segment = path.segments()[i];
+                    if events {
+                        let d = &mut self.deferred;
+                        let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
+                        if !inside(d.clear) && !inside(d.crowded) {
+                            let until = (t0 + WINDOW_TICKS * step).min(segment.length());
+                            let window = segment.slice(t0, until);
+                            let gap = self.world.segment_clearance(&window).map_or(f64::INFINITY, |(_, c)| c);
+                            if gap >= contact {
+                                d.clear = Some((i, until));
+                            } else {
+                                d.crowded = Some((i, until));
+                            }
+                        }
+                        if inside(d.clear) {
+                            match &mut d.pending {
+                                Some((j, _, _, to)) if *j == i => *to = t1,
+                                _ => {
+                                    if let Some(c) = d.flush(self.world) {
+                                        self.metrics.min_clearance = self.metrics.min_clearance.min(c);
+                                    }
+                                    d.pending = Some((i, segment, t0, t1));
+                                }
+                            }
+                            continue;
+                        }
+                    }
+                    check(&segment.slice(t0, t1));
                 }
                 let advance = (end - *s).max(0.0);
                 self.last_turn = turn_flown(path, *s, end);
@@ -553,7 +719,8 @@ impl<'w, P: Planner> Flight<'w, P> {
             }
         };
         let (advanced, finished) = self.advance(step, &mut check);
-        self.metrics.min_clearance = clearance;
+        // (`advance` may have lowered it too, measuring a deferred stretch.)
+        self.metrics.min_clearance = self.metrics.min_clearance.min(clearance);
         self.metrics.flown_length += advanced;
         // Time from the tick count, not a running sum, so that the association window
         // and the time limit do not drift with round-off; a finishing tick counts the

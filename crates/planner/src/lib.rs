@@ -35,8 +35,8 @@ pub use estimator::{
     with_radius,
 };
 pub use flight::{
-    Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Tick, TickDecision, Timing, Vehicle,
-    turn_flown,
+    Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Stepping, Tick, TickDecision, Timing,
+    Vehicle, turn_flown,
 };
 pub use grid_planner::{GridConfig, GridPlanner};
 pub use hybrid_astar::{HybridAStar, HybridConfig};

@@ -88,6 +88,8 @@ pub struct FlightConfig {
     pub planner: PlannerChoice,
     /// Time limit, seconds; `None`: ten times the straight-line time.
     pub max_time: Option<f64>,
+    /// How each tick's motion is checked (the default, events, is exact and faster).
+    pub stepping: crate::Stepping,
 }
 
 impl FlightConfig {
@@ -98,6 +100,7 @@ impl FlightConfig {
             sensor: self.sensor,
             sensor_rate: self.sensor_rate,
             max_time: self.max_time,
+            stepping: self.stepping,
         }
     }
 

@@ -1,7 +1,7 @@
 //! `runner check`: re-runs committed experiments and compares their deterministic
 //! outputs with the committed ones: every column of `episodes.csv` and
-//! `summary.csv`, numbers within [`LENGTH_TOLERANCE`] relative, everything else
-//! exactly.
+//! `summary.csv`, numbers within [`LENGTH_TOLERANCE`] relative (or
+//! [`ABSOLUTE_TOLERANCE`]), everything else exactly.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -15,6 +15,12 @@ use crate::sweep::{self, Totals, Writers};
 /// Relative tolerance on numbers: far above the last-bit noise of a different libm,
 /// far below any change a planner edit makes.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
+
+/// Absolute tolerance below which two numbers are the same whatever their ratio: a
+/// standard deviation of values that agree to round-off is itself round-off (fig8's
+/// known-map clearances have one of 1.7e-15 m, which summing the same exact minima
+/// in other pieces turns into 1.6e-15 m). A picometre, or 1e-12 of a unit count.
+pub const ABSOLUTE_TOLERANCE: f64 = 1e-12;
 
 /// One difference between the committed and the recomputed results.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -53,7 +59,10 @@ fn index(csv_text: &str, key: &[&str]) -> anyhow::Result<Indexed> {
 fn same_value(a: &str, b: &str) -> bool {
     match (a.parse::<f64>(), b.parse::<f64>()) {
         // Bit-equal first: covers infinities; NaN is written as an empty field.
-        (Ok(x), Ok(y)) => x.to_bits() == y.to_bits() || (x - y).abs() <= LENGTH_TOLERANCE * x.abs().max(y.abs()),
+        (Ok(x), Ok(y)) => {
+            x.to_bits() == y.to_bits()
+                || (x - y).abs() <= (LENGTH_TOLERANCE * x.abs().max(y.abs())).max(ABSOLUTE_TOLERANCE)
+        }
         _ => a == b,
     }
 }

@@ -690,6 +690,7 @@ impl Cell {
             sensor_rate: self.sensor_rate,
             planner: self.planners[p].choice(),
             max_time: self.max_time,
+            stepping: Default::default(),
         }
     }
 
@@ -762,6 +763,9 @@ pub struct Experiment {
     pub field: Option<FieldSpec>,
     /// The figures.
     pub plots: Vec<PlotSpec>,
+    /// How flights check each tick (not from the file: `--stepping` on the command
+    /// line; both give the same results).
+    pub stepping: planner::Stepping,
 }
 
 impl Experiment {
@@ -989,8 +993,18 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     let cells = cells(&file, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
-    let experiment =
-        Experiment { path: PathBuf::new(), source: String::new(), file, cells, obstacles, start, goal, field, plots };
+    let experiment = Experiment {
+        path: PathBuf::new(),
+        source: String::new(),
+        file,
+        cells,
+        obstacles,
+        start,
+        goal,
+        field,
+        plots,
+        stepping: planner::Stepping::default(),
+    };
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",

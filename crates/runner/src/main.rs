@@ -46,6 +46,10 @@ struct Cli {
     /// summary or figures; `runner merge` joins the slices.
     #[arg(long, value_name = "K/N", requires = "out")]
     shard: Option<ShardSpec>,
+    /// How flights check each tick's motion: `events` (default: each planned segment
+    /// once whole) or `ticks` (every tick's piece; the reference). Same results.
+    #[arg(long, default_value = "events", value_parser = parse_stepping)]
+    stepping: planner::Stepping,
     /// Check the experiment (and the shard) and print the episodes it would run;
     /// run nothing and write nothing.
     #[arg(long)]
@@ -74,6 +78,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// How flights check each tick's motion (as for a run).
+        #[arg(long, default_value = "events", value_parser = parse_stepping)]
+        stepping: planner::Stepping,
     },
     /// Joins the shard folders of one experiment (`runner EXP --shard K/N`) into
     /// exactly what a single run writes: episodes.csv, summary.csv, manifest.json and
@@ -122,6 +129,13 @@ struct FlyArgs {
     /// Seconds of flight between animation frames.
     #[arg(long, default_value_t = 0.25)]
     frame_dt: f64,
+    /// How the flight checks each tick's motion (as for a run).
+    #[arg(long, default_value = "events", value_parser = parse_stepping)]
+    stepping: planner::Stepping,
+}
+
+fn parse_stepping(s: &str) -> Result<planner::Stepping, String> {
+    s.parse::<planner::Stepping>().map_err(|e| e.to_string())
 }
 
 /// A failure and its exit code.
@@ -143,7 +157,9 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly(args)) => fly(args),
-        Some(Command::Check { experiments, results, threads }) => check(experiments, results, *threads),
+        Some(Command::Check { experiments, results, threads, stepping }) => {
+            check(experiments, results, *threads, *stepping)
+        }
         Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
         None => run(&cli),
     };
@@ -226,7 +242,7 @@ fn chosen_episode(experiment: &Experiment, args: &FlyArgs) -> Result<(EpisodeId,
 }
 
 fn fly(args: &FlyArgs) -> Result<(), Failure> {
-    let experiment = load(&args.experiment)?;
+    let experiment = Experiment { stepping: args.stepping, ..load(&args.experiment)? };
     if !(args.frame_dt.is_finite() && args.frame_dt > 0.0) {
         return Err(bad_input(anyhow::anyhow!("--frame-dt must be positive, got {}", args.frame_dt)));
     }
@@ -257,7 +273,12 @@ fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Failure> {
     Ok((pool, threads))
 }
 
-fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(), Failure> {
+fn check(
+    experiments: &Path,
+    results: &Path,
+    threads: Option<usize>,
+    stepping: planner::Stepping,
+) -> Result<(), Failure> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(experiments)
         .with_context(|| format!("cannot read the experiments folder {}", experiments.display()))
         .map_err(bad_input)?
@@ -272,7 +293,7 @@ fn check(experiments: &Path, results: &Path, threads: Option<usize>) -> Result<(
     let mut all = Vec::new();
     let clock = Instant::now();
     for file in &files {
-        let experiment = load(file)?;
+        let experiment = Experiment { stepping, ..load(file)? };
         let committed = results.join(&experiment.file.name);
         let moved = pool.install(|| runner::check::compare(&experiment, &committed)).map_err(run_failed)?;
         eprintln!(
@@ -390,7 +411,7 @@ fn run_ids(cli: &Cli, experiment: &Experiment, path: &Path) -> Result<std::ops::
 
 fn run(cli: &Cli) -> Result<(), Failure> {
     let path = cli.experiment.as_ref().expect("clap requires the experiment");
-    let experiment = load(path)?;
+    let experiment = Experiment { stepping: cli.stepping, ..load(path)? };
     let ids = run_ids(cli, &experiment, path)?;
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.

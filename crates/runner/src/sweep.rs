@@ -4,7 +4,9 @@
 use std::io::Write;
 
 use geometry::{Path, Pose};
-use planner::{Flight, FlightLog, Outcome, Planner, TangentGraph, Timing, avoidance_circles, fly_observed};
+use planner::{
+    Flight, FlightConfig, FlightLog, Outcome, Planner, TangentGraph, Timing, avoidance_circles, fly_observed,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -136,8 +138,15 @@ pub fn fly_episode<'w>(
     let cell = &experiment.cells[episode.cell];
     let (start, goal) = (experiment.start, experiment.goal);
     let mut rng = episode_rng(experiment, episode);
-    let (log, timing): (FlightLog, Timing) =
-        fly_observed(world, start, goal, cell.flight(episode.planner), &mut rng, observe).map_err(|e| e.to_string())?;
+    let (log, timing): (FlightLog, Timing) = fly_observed(
+        world,
+        start,
+        goal,
+        FlightConfig { stepping: experiment.stepping, ..cell.flight(episode.planner) },
+        &mut rng,
+        observe,
+    )
+    .map_err(|e| e.to_string())?;
     let reference = known_path(world, start, goal, cell);
     let record = record(experiment, episode, &log, reference.as_ref());
     let timing = TimingRecord {

@@ -53,6 +53,7 @@ fn ticks_without_replans_allocate_nothing() {
             ..OnlineConfig::default()
         }),
         max_time: None,
+        stepping: Default::default(),
     };
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut flight = Flight::new(&world, Pose::new(0.0, 0.0, 0.0), Pose::new(200.0, 0.0, 0.0), config).unwrap();

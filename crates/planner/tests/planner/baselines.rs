@@ -20,6 +20,7 @@ fn config(turn_radius: f64, planner: PlannerChoice) -> FlightConfig {
         sensor_rate: 20.0,
         planner,
         max_time: None,
+        stepping: Default::default(),
     }
 }
 

@@ -17,6 +17,7 @@ fn config(turn_radius: f64, safe_distance: f64, estimator: EstimatorConfig) -> F
         sensor_rate: 20.0,
         planner: PlannerChoice::Online(OnlineConfig { safe_distance, estimator, ..OnlineConfig::default() }),
         max_time: None,
+        stepping: Default::default(),
     }
 }
 

@@ -84,6 +84,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         },
         // The default (ten times the straight-line time), capped to keep the test short.
         max_time: Some((10.0 * straight).min(3000.0 / sensor_rate)),
+        stepping: Default::default(),
     };
     (world, start, goal, config)
 }
@@ -123,4 +124,39 @@ fn ten_thousand_random_episodes_never_panic() {
         outcomes[0], outcomes[1], outcomes[2]
     );
     assert!(outcomes.iter().all(|&n| n > 0), "every outcome should occur: {outcomes:?}");
+}
+
+/// `Stepping::Events` (each planned segment checked once whole, the forward ray cast
+/// once per line) flies exactly the episodes `Stepping::Ticks` flies: on 2,000 of the
+/// random extreme episodes above (body radii, noise, dropout, every fit), the same
+/// outcome, counts, length, time and end pose bit for bit, and the same minimum
+/// clearance to round-off.
+#[test]
+fn event_stepping_flies_the_same_episodes_as_ticks() {
+    use planner::Stepping;
+    let mut rng = ChaCha8Rng::seed_from_u64(78);
+    let (mut collisions, mut clearance_gap) = (0, 0.0f64);
+    for i in 0..2_000 {
+        let (world, start, goal, config) = random_episode(&mut rng);
+        let fly = |stepping| {
+            let config = FlightConfig { stepping, ..config };
+            fly_observed(&world, start, goal, config, &mut ChaCha8Rng::seed_from_u64(i), |_| {}).unwrap().0
+        };
+        let (ticks, events) = (fly(Stepping::Ticks), fly(Stepping::Events));
+        let (a, b) = (ticks.metrics, events.metrics);
+        assert_eq!(ticks.outcome, events.outcome, "episode {i}");
+        assert_eq!((a.replans, a.infeasible_replans, a.detections), (b.replans, b.infeasible_replans, b.detections));
+        assert_eq!(a.flown_length.to_bits(), b.flown_length.to_bits(), "episode {i}");
+        assert_eq!(a.flight_time.to_bits(), b.flight_time.to_bits(), "episode {i}");
+        assert_eq!(ticks.end, events.end, "episode {i}");
+        let gap = (a.min_clearance - b.min_clearance).abs();
+        if gap > 0.0 {
+            assert!(gap <= (1e-9 * a.min_clearance.abs()).max(1e-12), "episode {i}: {a:?} vs {b:?}");
+            clearance_gap = clearance_gap.max(gap / a.min_clearance.abs().max(1e-300));
+        }
+        collisions += usize::from(ticks.outcome == Outcome::Collision);
+    }
+    println!(
+        "2,000 episodes the same under both steppings ({collisions} collisions); largest relative clearance gap {clearance_gap:.1e}"
+    );
 }
