@@ -13,14 +13,22 @@ use crate::config::Experiment;
 use crate::record::EpisodeRecord;
 use crate::sweep::{Totals, episodes};
 
-/// A 64-bit FNV-1a hash of `bytes`, as 16 hex digits.
-pub fn fnv(bytes: impl IntoIterator<Item = u8>) -> String {
+/// A 64-bit hash of `bytes` in the manner of FNV-1a but eight bytes a step (a
+/// fingerprint, not a defence: it tells files apart, fast enough for a 20 MB
+/// executable at every start), as 16 hex digits.
+pub fn fnv(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(b);
+    let mut words = bytes.chunks_exact(8);
+    for w in words.by_ref() {
+        h ^= u64::from_le_bytes(w.try_into().expect("chunks of eight"));
+        h = h.wrapping_mul(0x0100_0000_01b3).rotate_left(29);
+    }
+    for b in words.remainder() {
+        h ^= u64::from(*b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
-    format!("{h:016x}")
+    h ^= bytes.len() as u64;
+    format!("{:016x}", h.wrapping_mul(0x0100_0000_01b3))
 }
 
 /// The fingerprint of this runner's executable (its bytes, so a rebuild with other
@@ -28,13 +36,13 @@ pub fn fnv(bytes: impl IntoIterator<Item = u8>) -> String {
 /// read).
 pub fn runner_fingerprint() -> String {
     let exe = std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
-    fnv(exe)
+    fnv(&exe)
 }
 
 /// The fingerprint of an experiment's source text and of this runner's executable:
 /// a partial run is resumed only by the same experiment and the same runner.
 pub fn fingerprint(source: &str) -> String {
-    fnv(format!("{}{}", fnv(source.bytes()), runner_fingerprint()).into_bytes())
+    fnv(format!("{}{}", fnv(source.as_bytes()), runner_fingerprint()).as_bytes())
 }
 
 /// Where the fingerprint of the run that wrote `partial` is kept.

@@ -71,14 +71,14 @@ pub struct FileDigest {
     pub rows: u64,
     /// Bytes.
     pub bytes: u64,
-    /// FNV-1a of the bytes.
+    /// The [`fnv`] hash of the bytes.
     pub fnv: String,
 }
 
 impl FileDigest {
     fn of(bytes: &[u8]) -> FileDigest {
         let lines = bytes.iter().filter(|b| **b == b'\n').count() as u64;
-        FileDigest { rows: lines.saturating_sub(1), bytes: bytes.len() as u64, fnv: fnv(bytes.iter().copied()) }
+        FileDigest { rows: lines.saturating_sub(1), bytes: bytes.len() as u64, fnv: fnv(bytes) }
     }
 }
 
@@ -91,11 +91,11 @@ pub struct ShardManifest {
     pub path: PathBuf,
     /// Its text (the merge runs its summary and figures from it).
     pub source: String,
-    /// FNV-1a of the text.
+    /// The [`fnv`] hash of the text.
     pub experiment_fingerprint: String,
     /// The runner's crate version.
     pub runner_version: String,
-    /// FNV-1a of the runner's executable.
+    /// The [`fnv`] hash of the runner's executable.
     pub runner_fingerprint: String,
     /// Which shard.
     pub shard: ShardSpec,
@@ -132,7 +132,7 @@ pub fn write_manifest(experiment: &Experiment, shard: ShardSpec, dir: &Path) -> 
         experiment: experiment.file.name.clone(),
         path: experiment.path.clone(),
         source: experiment.source.clone(),
-        experiment_fingerprint: fnv(experiment.source.bytes()),
+        experiment_fingerprint: fnv(experiment.source.as_bytes()),
         runner_version: env!("CARGO_PKG_VERSION").to_string(),
         runner_fingerprint: resume::runner_fingerprint(),
         shard,
