@@ -2,9 +2,11 @@
 //! sensor and a planner, to a [`FlightLog`].
 //!
 //! The vehicle flies its current path exactly, by arc length (no Euler drift), one
-//! sensor tick at a time; each tick's motion is checked for collision as the exact
-//! swept lines and arcs, not sample points. Per-tick work allocates nothing: paths and
-//! log records are only allocated when the planner replans.
+//! sensor tick at a time; its motion is checked for collision as the exact swept lines
+//! and arcs, not sample points: each tick's piece ([`Stepping::Ticks`]), or windows of
+//! a planned segment checked once whole ([`Stepping::Events`], the default; the same
+//! episodes). Per-tick work allocates nothing: paths and log records are only
+//! allocated when the planner replans.
 
 use std::time::Instant;
 
