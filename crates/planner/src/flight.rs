@@ -362,6 +362,8 @@ const WINDOW_TICKS: f64 = 100.0;
 #[derive(Debug, Clone, Copy)]
 struct LineRay {
     segment: usize,
+    /// The bits of the heading it was cast along.
+    heading: u64,
     origin: geometry::DVec2,
     direction: geometry::DVec2,
     hit: Option<sensor::RayHit>,
@@ -551,13 +553,16 @@ impl<'w, P: Planner> Flight<'w, P> {
         let Some((i, t, _)) = path.spans(*s, *s).next() else { return false };
         let Segment::Line(line) = path.segments()[i] else { return false };
         let bearing = c.bearing(0);
-        let direction = geometry::direction(self.pose.heading + bearing);
+        let heading = self.pose.heading + bearing;
+        // On a line the heading is one number: its direction is computed once.
+        let cached = self.deferred.ray.filter(|r| r.segment == i && r.heading == heading.to_bits());
+        let direction = cached.map_or_else(|| geometry::direction(heading), |r| r.direction);
         let ray = match self.deferred.ray {
             Some(r) if r.segment == i && r.direction == direction => r,
             _ => {
                 let reach = (line.length - t).max(0.0) + c.range + REACH_MARGIN * (1.0 + c.range);
                 let hit = self.world.cast_ray(self.pose.position, direction, reach);
-                let r = LineRay { segment: i, origin: self.pose.position, direction, hit };
+                let r = LineRay { segment: i, heading: heading.to_bits(), origin: self.pose.position, direction, hit };
                 self.deferred.ray = Some(r);
                 r
             }
@@ -648,8 +653,16 @@ impl<'w, P: Planner> Flight<'w, P> {
                 let end = if finishing { path.length() } else { *s + step };
                 let events = self.setup.stepping == Stepping::Events;
                 let contact = self.setup.vehicle.body_radius + sensor::CONTACT_EPS;
+                // The turn flown this tick: its last arc of positive length (as
+                // `turn_flown`, read off the same spans).
+                let mut turn = None;
                 for (i, t0, t1) in path.spans(*s, end) {
                     let segment = path.segments()[i];
+                    if let Some(t) = segment.turn()
+                        && segment.slice(t0, t1).length() > 0.0
+                    {
+                        turn = Some(t);
+                    }
                     if events {
                         let d = &mut self.deferred;
                         let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
@@ -679,7 +692,7 @@ impl<'w, P: Planner> Flight<'w, P> {
                     check(&segment.slice(t0, t1));
                 }
                 let advance = (end - *s).max(0.0);
-                self.last_turn = turn_flown(path, *s, end);
+                self.last_turn = turn;
                 *s = end;
                 self.pose = path.pose_at(*s).unwrap_or(self.pose);
                 (advance, finishing)

@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use geometry::{Path, Pose};
+use geometry::{Path, Pose, Segment};
 use planner::{
     Flight, FlightConfig, FlightLog, Outcome, Planner, TangentGraph, Timing, avoidance_circles, fly_observed,
 };
@@ -83,7 +83,18 @@ pub fn path_deviation(log: &FlightLog, start_heading: f64, reference: &Path) -> 
     let mut sum = 0.0;
     let mut n = 0usize;
     for pose in flown.sample(0.5) {
-        let d = reference.segments().iter().map(|s| s.distance_to_point(pose.position)).fold(f64::INFINITY, f64::min);
+        let q = pose.position;
+        let mut d = f64::INFINITY;
+        for s in reference.segments() {
+            // An arc is no nearer than its circle: skip the exact (atan2) distance when
+            // that bound cannot win. The minimum is the same number either way.
+            if let Segment::Arc(a) = s
+                && ((q - a.circle.center).length() - a.circle.radius).abs() >= d
+            {
+                continue;
+            }
+            d = d.min(s.distance_to_point(q));
+        }
         sum += d;
         n += 1;
     }
