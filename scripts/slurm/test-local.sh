@@ -81,27 +81,55 @@ wait_for "$merge"
 echo "slurm test: $N shards and the merge done in $((SECONDS - t0)) s"
 same_outputs "$WORK/single" "$WORK/array"
 
-# A task killed part-way (as a node failure or a time limit would): its runner is
-# SIGKILLed once a batch of rows is on disk, then just that index is resubmitted.
+# A task killed part-way: shard K runs again as a real array task and is cancelled
+# with SIGKILL (scancel) once a batch of rows is on disk; if the task ends before the
+# kill lands (a 1 s task on a fast machine), its runner is started by hand and
+# SIGKILLed instead, as a node failure would kill it. Either way just that index is
+# resubmitted with resume.sh and the merge must come out the same.
 K=2
 rm -rf "$WORK/array/shard-$K" "$WORK/array/episodes.csv" "$WORK/array/summary.csv"
-"$WORK/array/bin/runner" "$WORK/array/experiment/$(basename "$EXP")" --shard "$K/$N" --threads 1 \
-    --out "$WORK/array/shard-$K" --no-progress 2>/dev/null &
-pid=$!
 partial=$WORK/array/shard-$K/.episodes.partial.csv
+rows_on_disk() { [[ -f $partial ]] && echo $(($(wc -l <"$partial") - 1)) || echo 0; }
+task=$(sbatch --parsable --array="$K" "$WORK/array/shard.sbatch")
+task=${task%%;*}
+killed=""
 for _ in $(seq 3000); do
-    [[ -f $partial ]] && (($(wc -l <"$partial") > 10)) && break
-    kill -0 $pid 2>/dev/null || break
+    state=$(job_state "$task")
+    if [[ -z $state ]]; then break; fi # completed before the kill
+    if [[ $state == RUNNING ]] && (($(rows_on_disk) > 10)); then
+        scancel --signal=KILL --full "$task"
+        killed="scancel"
+        break
+    fi
     sleep 0.01
 done
-kill -9 $pid 2>/dev/null || fail "shard $K finished before it could be killed"
-wait $pid 2>/dev/null || true
-rows=$(($(wc -l <"$partial") - 1))
+if [[ -n $killed ]]; then
+    for _ in $(seq 500); do
+        scontrol -o show job "$task" 2>/dev/null | grep -q 'JobState=\(RUNNING\|COMPLETING\|PENDING\)' || break
+        sleep 0.02
+    done
+    [[ ! -e $WORK/array/shard-$K/manifest.json ]] || killed="" # it finished first after all
+fi
+if [[ -z $killed ]]; then
+    rm -rf "$WORK/array/shard-$K"
+    "$WORK/array/bin/runner" "$WORK/array/experiment/$(basename "$EXP")" --shard "$K/$N" --threads 1 \
+        --out "$WORK/array/shard-$K" --no-progress 2>/dev/null &
+    pid=$!
+    for _ in $(seq 3000); do
+        (($(rows_on_disk) > 10)) && break
+        kill -0 $pid 2>/dev/null || break
+        sleep 0.01
+    done
+    kill -9 $pid 2>/dev/null || fail "shard $K finished before it could be killed"
+    wait $pid 2>/dev/null || true
+    killed="SIGKILL of its runner"
+fi
+rows=$(rows_on_disk)
 [[ ! -e $WORK/array/shard-$K/manifest.json ]] || fail "a killed shard has a manifest"
 ids=$(scripts/slurm/resume.sh "$WORK/array" "$K")
 wait_for "$(id_of array <<<"$ids")"
 wait_for "$(id_of merge <<<"$ids")"
 grep -q "resuming after $rows " "$WORK/array/logs/shard-$K.log" || fail "shard $K did not resume after $rows episodes"
-echo "slurm test: shard $K killed after $rows episodes, resumed on Slurm"
+echo "slurm test: shard $K killed ($killed) after $rows episodes, resumed on Slurm"
 same_outputs "$WORK/single" "$WORK/array"
 echo "slurm test: passed"
