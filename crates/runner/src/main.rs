@@ -46,8 +46,9 @@ struct Cli {
     /// summary or figures; `runner merge` joins the slices.
     #[arg(long, value_name = "K/N", requires = "out")]
     shard: Option<ShardSpec>,
-    /// How flights check each tick's motion: `events` (default: each planned segment
-    /// once whole) or `ticks` (every tick's piece; the reference). Same results.
+    /// How flights check each tick's motion: `events` (default: windows of each
+    /// planned segment checked once whole) or `ticks` (every tick's piece; the
+    /// reference). Same results.
     #[arg(long, default_value = "events", value_parser = parse_stepping)]
     stepping: planner::Stepping,
     /// Check the experiment (and the shard) and print the episodes it would run;
@@ -67,7 +68,7 @@ enum Command {
     },
     /// Re-runs every experiment under a folder and compares its deterministic outputs
     /// with the committed results (episodes.csv and summary.csv, numbers within 1e-9
-    /// relative). Prints a table of what moved and exits 1.
+    /// relative or 1e-12 absolute). Prints a table of what moved and exits 1.
     Check {
         /// Where the experiment files are.
         #[arg(long, default_value = "experiments")]
