@@ -436,19 +436,20 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         return Ok(());
     }
     let dir = output_dir(cli, &experiment)?;
-    if cli.shard.is_some() {
-        // A shard folder holds a manifest only once the shard has finished.
-        match std::fs::remove_file(dir.join("manifest.json")) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(run_failed(e)),
-            _ => {}
-        }
-    }
     let bar = progress_bar(cli, &experiment, ids.end - ids.start);
     let (csv_file, timing_file) = (dir.join("episodes.csv"), dir.join("timing.csv"));
     let episodes = output::temporary(&csv_file);
     let partials = Partials { meta: resume::meta_file(&episodes), timing: output::temporary(&timing_file), episodes };
     let clock = Instant::now();
     let (mut totals, done, [episodes_out, timing_out]) = open_partials(cli, &experiment, ids.clone(), &partials)?;
+    if cli.shard.is_some() {
+        // A shard folder holds a manifest only once the shard has finished (removed
+        // only now, so that a refused `--resume` leaves a finished shard as it was).
+        match std::fs::remove_file(dir.join("manifest.json")) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(run_failed(e)),
+            _ => {}
+        }
+    }
     bar.inc(done);
     {
         // A header only into a file that has none yet (a resumed one keeps its own).

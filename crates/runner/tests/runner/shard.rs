@@ -182,6 +182,12 @@ fn bad_shard_arguments_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
+    // A refused --resume (nothing to resume) leaves a finished shard as it was.
+    let done = tmp.path().join("done");
+    shard("experiments/fig7.toml", "1/3", "1", &done);
+    let out = runner(&["experiments/fig7.toml", "--shard", "1/3", "--resume", "--out"], &[&done]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(done.join("manifest.json").exists(), "the refused resume removed the finished shard's manifest");
     // --shard needs --out (a slice never lands in results/).
     let out = runner(&["experiments/fig7.toml", "--shard", "1/3"], &[]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
