@@ -502,6 +502,14 @@ fn run(cli: &Cli) -> Result<(), Failure> {
 fn merge(out: &Path, threads: Option<usize>, dirs: &[PathBuf]) -> Result<(), Failure> {
     let (pool, threads) = pool(threads)?;
     let clock = Instant::now();
+    let same = |a: &Path, b: &Path| a.canonicalize().ok().zip(b.canonicalize().ok()).is_some_and(|(x, y)| x == y);
+    if let Some(d) = dirs.iter().find(|d| same(d, out)) {
+        return Err(bad_input(anyhow::anyhow!(
+            "merge: --out {} is one of the shard folders ({}); the merge would overwrite that shard",
+            out.display(),
+            d.display()
+        )));
+    }
     let merged = shard::load(dirs).map_err(|e| bad_input(e.context("merge")))?;
     std::fs::create_dir_all(out)
         .with_context(|| format!("output folder {} cannot be created", out.display()))

@@ -126,6 +126,11 @@ fn a_bad_set_of_shards_exits_2_naming_the_problem_and_writes_nothing() {
         assert!(stderr.contains(message), "{what}: {stderr}");
         assert!(!out_dir.exists(), "{what}: the merge wrote {}", out_dir.display());
     }
+    // The output may not be a shard folder.
+    let out = merge(&d[1], &[&d[0], &d[1], &d[2]]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is one of the shard folders"));
+    assert!(!d[1].join("summary.csv").exists());
     // The named folder is the offending one.
     let out = merge(&t.join("out"), &[&d[0], &truncated, &d[2]]);
     assert!(String::from_utf8_lossy(&out.stderr).contains(&truncated.join("episodes.csv").display().to_string()));
