@@ -16,3 +16,14 @@ if command -v hyperfine >/dev/null; then
 else
   echo "hyperfine not found (Debian package hyperfine): skipping the end-to-end timings"
 fi
+# The two steppings side by side (README "Stepping"), 5 interleaved runs each, medians.
+for exp in experiments/sweep.toml experiments/bench/long_flight.toml; do
+  for run in 1 2 3 4 5; do
+    for mode in ticks events; do
+      t0=$(date +%s.%N)
+      target/release/runner "$exp" --stepping "$mode" --no-progress --out "/tmp/dubins-avoid-stepping-$mode" 2>/dev/null
+      echo "$mode $(echo "$(date +%s.%N) - $t0" | bc)"
+    done
+  done | sort -k1,1 -k2,2n | awk -v e="$exp" '{t[$1] = t[$1] " " $2; n[$1]++; v[$1, n[$1]] = $2}
+    END { for (m in n) printf "%s --stepping %s: median %.2f s (runs:%s)\n", e, m, v[m, int((n[m] + 1) / 2)], t[m] }'
+done

@@ -18,10 +18,6 @@ shift 2
     { echo "$0: $OUT holds no array from scripts/slurm/submit.sh" >&2; exit 2; }
 [[ $TASKS =~ ^[1-9][0-9]*(,[1-9][0-9]*)*$ ]] ||
     { echo "$0: K must be array indices like 2 or 2,5, got $TASKS" >&2; exit 2; }
-ARRAY=$(sbatch --parsable --array="$TASKS" "$@" "$OUT/shard.sbatch" --resume)
-ARRAY=${ARRAY%%;*}
-MERGE=$(sbatch --parsable --dependency="afterok:$ARRAY" --kill-on-invalid-dep=yes "$@" "$OUT/merge.sbatch")
-MERGE=${MERGE%%;*}
-echo "resume: shards $TASKS: array job $ARRAY, merge job $MERGE -> $OUT" >&2
-echo "array=$ARRAY"
-echo "merge=$MERGE"
+# shellcheck source=scripts/slurm/lib.sh
+. "$(dirname "$0")/lib.sh"
+submit_with_merge "$OUT" "$TASKS" "resume: shards $TASKS" --resume "$@"

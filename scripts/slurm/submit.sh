@@ -71,10 +71,6 @@ exec $OUT/bin/runner merge --out $OUT --threads "\${SLURM_CPUS_PER_TASK:-1}"$SHA
 EOF
 chmod +x "$OUT/shard.sbatch" "$OUT/merge.sbatch"
 
-ARRAY=$(sbatch --parsable --array="1-$N" "$@" "$OUT/shard.sbatch")
-ARRAY=${ARRAY%%;*}
-MERGE=$(sbatch --parsable --dependency="afterok:$ARRAY" --kill-on-invalid-dep=yes "$@" "$OUT/merge.sbatch")
-MERGE=${MERGE%%;*}
-echo "submit: $NAME as $N shards: array job $ARRAY, merge job $MERGE -> $OUT" >&2
-echo "array=$ARRAY"
-echo "merge=$MERGE"
+# shellcheck source=scripts/slurm/lib.sh
+. "$ROOT/scripts/slurm/lib.sh"
+submit_with_merge "$OUT" "1-$N" "submit: $NAME as $N shards" "" "$@"

@@ -54,6 +54,17 @@ fn bench(c: &mut Criterion) {
             total
         })
     });
+    // The double-double fallback alone, on every query (what a fragile query costs).
+    group.bench_function("geometry::DubinsPath::shortest_double_double", |bench| {
+        bench.iter(|| {
+            let mut total = 0.0;
+            for (a, b, r) in &qs {
+                total += DubinsPath::shortest_double_double(black_box(*a), black_box(*b), black_box(*r))
+                    .map_or(0.0, |p| p.length());
+            }
+            total
+        })
+    });
     group.bench_function("dubins_paths::DubinsPath::shortest_from", |bench| {
         bench.iter(|| {
             let mut total = 0.0;

@@ -6,9 +6,11 @@
 //! bounds (tangent lengths and trig-free arc bounds) so that it usually evaluates the
 //! arcs of only one or two words exactly.
 //!
-//! Degenerate inputs are exact: equal start and goal give length 0, a zero-length piece
-//! never turns into a full circle (see [`crate::ANGLE_SNAP`]), and both CCC middle
-//! circles are tried so that the answer for each word is its own shortest.
+//! Degenerate inputs are exact: the `f64` pass flags a query where round-off could
+//! pick the wrong branch (nearly coincident or touching circles, the CCC limit, an arc
+//! within a hair of zero or a full turn; see [`FRAGILE`]) and the double-double solver
+//! of [`crate::dubins_dd`] decides it. Equal start and goal give length 0, and both CCC
+//! middle circles are tried so that the answer for each word is its own shortest.
 
 use std::cmp::Ordering;
 use std::fmt;
@@ -377,28 +379,18 @@ impl DubinsPath {
     /// ```
     pub fn shortest(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
         let ends = Ends::new(start, goal, turn_radius)?;
-        let mut candidates = Candidates::new();
-        candidates.add_csc(&ends, DubinsWord::LSL);
-        candidates.add_csc(&ends, DubinsWord::RSR);
-        candidates.add_csc(&ends, DubinsWord::LSR);
-        candidates.add_csc(&ends, DubinsWord::RSL);
-        let mut best = None;
-        candidates.improve(&ends, &mut best);
-        // An optimal CCC path has a middle arc above π, so it is longer than πr: when
-        // a CSC path is no longer, the CCC words cannot win and are not built.
-        if best.is_none_or(|(len, ..)| len > std::f64::consts::PI * turn_radius) {
-            candidates.add_ccc(&ends, DubinsWord::RLR, true);
-            candidates.add_ccc(&ends, DubinsWord::LRL, true);
-            candidates.improve(&ends, &mut best);
-        }
-        // LSL always has a candidate (the outer tangent of two circles of one radius
-        // turning the same way always exists, of zero length when they coincide); none
-        // comes out only when the arithmetic overflowed.
-        let fast = best.filter(|(_, sweeps, c)| !candidates.fragile && !sweeps_fragile(c.word, *sweeps));
-        if let Some(path) = fast.and_then(|(_, sweeps, c)| finish(c.into_path(&ends, sweeps), goal).ok()) {
-            return Ok(path);
-        }
-        exact(&ends, goal).ok_or(GeometryError::NotRepresentable)
+        fast_shortest(&ends, goal).or_else(|| exact(&ends, goal)).ok_or(GeometryError::NotRepresentable)
+    }
+
+    /// Whether [`DubinsPath::shortest`] decides this query in `f64`, without the
+    /// double-double fallback (for tests and measurements).
+    ///
+    /// # Errors
+    /// As [`DubinsPath::shortest`].
+    #[doc(hidden)]
+    pub fn decided_in_f64(start: Pose, goal: Pose, turn_radius: f64) -> Result<bool, GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        Ok(fast_shortest(&ends, goal).is_some())
     }
 
     /// [`DubinsPath::shortest`] decided in double-double arithmetic whatever the
@@ -422,8 +414,7 @@ impl DubinsPath {
         let ends = Ends::new(start, goal, turn_radius)?;
         let path = match fast_word(&ends, goal, word) {
             Some(answer) => answer,
-            None => crate::dubins_dd::each_word(start, goal, turn_radius)[word_index(word)]
-                .and_then(|e| exact_path(&ends, goal, e)),
+            None => crate::dubins_dd::word(start, goal, turn_radius, word).and_then(|e| exact_path(&ends, goal, e)),
         };
         path.ok_or(GeometryError::WordInfeasible { word })
     }
@@ -509,9 +500,28 @@ impl DubinsPath {
     }
 }
 
-/// The index of `word` in [`DubinsWord::ALL`].
-fn word_index(word: DubinsWord) -> usize {
-    DubinsWord::ALL.iter().position(|w| *w == word).expect("ALL holds every word")
+/// The shortest path decided in `f64`: `None` when some word sits where `f64`
+/// cannot decide (see [`FRAGILE`]) or the answer did not survive [`finish`].
+fn fast_shortest(ends: &Ends, goal: Pose) -> Option<DubinsPath> {
+    let mut candidates = Candidates::new();
+    candidates.add_csc(ends, DubinsWord::LSL);
+    candidates.add_csc(ends, DubinsWord::RSR);
+    candidates.add_csc(ends, DubinsWord::LSR);
+    candidates.add_csc(ends, DubinsWord::RSL);
+    let mut best = None;
+    candidates.improve(ends, &mut best);
+    // An optimal CCC path has a middle arc above π, so it is longer than πr: when
+    // a CSC path is no longer, the CCC words cannot win and are not built.
+    if best.is_none_or(|(len, ..)| len > std::f64::consts::PI * ends.radius) {
+        candidates.add_ccc(ends, DubinsWord::RLR, true);
+        candidates.add_ccc(ends, DubinsWord::LRL, true);
+        candidates.improve(ends, &mut best);
+    }
+    // LSL always has a candidate (the outer tangent of two circles of one radius
+    // turning the same way always exists, of zero length when they coincide); none
+    // comes out only when the arithmetic overflowed.
+    let (_, sweeps, c) = best.filter(|(_, sweeps, c)| !candidates.fragile && !sweeps_fragile(c.word, *sweeps))?;
+    finish(c.into_path(ends, sweeps), goal).ok()
 }
 
 /// The `f64` answer for one word: `Some(path or None for an infeasible word)` when
@@ -557,8 +567,9 @@ fn exact(ends: &Ends, goal: Pose) -> Option<DubinsPath> {
 const CHORD_EPS: f64 = 1e-9;
 
 /// Rejects answers that `f64` could not represent: an overflow, or a path shorter
-/// than the chord, which happens when the radius dwarfs the distance by ~1e16 and the
-/// circle centres lose the positions' digits.
+/// than the chord (the `f64` pass's circle centres lost the positions' digits, as when
+/// the radius dwarfs the distance by ~1e16; such a query then goes to the
+/// double-double solver, which works from the exact position difference).
 fn finish(path: DubinsPath, goal: Pose) -> Result<DubinsPath, GeometryError> {
     let chord = path.start.position.distance(goal.position);
     if path.length.is_finite() && path.length >= chord * (1.0 - CHORD_EPS) {

@@ -229,18 +229,30 @@ impl Frame {
     }
 }
 
+impl Frame {
+    /// The frame of a query, `None` when its arithmetic overflows.
+    fn of(start: Pose, goal: Pose, r: f64) -> Option<Frame> {
+        let frame = Frame::new(start, goal, r);
+        (frame.x.is_finite() && frame.y.is_finite() && (frame.scale * frame.scale).is_finite()).then_some(frame)
+    }
+
+    fn word(&self, w: DubinsWord) -> Option<Exact> {
+        let candidate = if w.is_ccc() { self.ccc(w) } else { self.csc(w) };
+        candidate.filter(|c| c.length.is_finite())
+    }
+}
+
+/// The path of `word` between validated poses at radius `r`, decided in
+/// double-double; `None` when the word has none or the arithmetic overflowed.
+pub(crate) fn word(start: Pose, goal: Pose, r: f64, word: DubinsWord) -> Option<Exact> {
+    Frame::of(start, goal, r)?.word(word)
+}
+
 /// The path of each word (in the order of [`DubinsWord::ALL`], `None` where the
 /// word has none) between validated poses at radius `r`, decided in double-double;
 /// all `None` when the arithmetic overflowed.
 pub(crate) fn each_word(start: Pose, goal: Pose, r: f64) -> [Option<Exact>; 6] {
-    let frame = Frame::new(start, goal, r);
-    if !(frame.x.is_finite() && frame.y.is_finite() && (frame.scale * frame.scale).is_finite()) {
-        return [None; 6];
-    }
-    DubinsWord::ALL.map(|w| {
-        let candidate = if w.is_ccc() { frame.ccc(w) } else { frame.csc(w) };
-        candidate.filter(|c| c.length.is_finite())
-    })
+    Frame::of(start, goal, r).map_or([None; 6], |frame| DubinsWord::ALL.map(|w| frame.word(w)))
 }
 
 /// The shortest of [`each_word`] (ties to the earlier word).

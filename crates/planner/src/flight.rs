@@ -375,11 +375,13 @@ struct LineRay {
 const REACH_MARGIN: f64 = 1e-6;
 
 impl Deferred {
-    /// The clearance of the pending stretch (`None`: none, or no obstacles), which is
-    /// then measured.
-    fn flush(&mut self, world: &World) -> Option<f64> {
-        let (_, segment, t0, t1) = self.pending.take()?;
-        world.segment_clearance(&segment.slice(t0, t1)).map(|(_, d)| d)
+    /// Measures the pending stretch into `min_clearance`.
+    fn flush(&mut self, world: &World, min_clearance: &mut f64) {
+        if let Some((_, segment, t0, t1)) = self.pending.take()
+            && let Some((_, d)) = world.segment_clearance(&segment.slice(t0, t1))
+        {
+            *min_clearance = min_clearance.min(d);
+        }
     }
 }
 
@@ -554,12 +556,11 @@ impl<'w, P: Planner> Flight<'w, P> {
         let Segment::Line(line) = path.segments()[i] else { return false };
         let bearing = c.bearing(0);
         let heading = self.pose.heading + bearing;
-        // On a line the heading is one number: its direction is computed once.
-        let cached = self.deferred.ray.filter(|r| r.segment == i && r.heading == heading.to_bits());
-        let direction = cached.map_or_else(|| geometry::direction(heading), |r| r.direction);
+        // On a line the heading is one number: the ray (and its direction) is made once.
         let ray = match self.deferred.ray {
-            Some(r) if r.segment == i && r.direction == direction => r,
+            Some(r) if r.segment == i && r.heading == heading.to_bits() => r,
             _ => {
+                let direction = geometry::direction(heading);
                 let reach = (line.length - t).max(0.0) + c.range + REACH_MARGIN * (1.0 + c.range);
                 let hit = self.world.cast_ray(self.pose.position, direction, reach);
                 let r = LineRay { segment: i, heading: heading.to_bits(), origin: self.pose.position, direction, hit };
@@ -567,6 +568,7 @@ impl<'w, P: Planner> Flight<'w, P> {
                 r
             }
         };
+        let direction = ray.direction;
         self.readings.clear();
         if let Some(h) = ray.hit {
             let ahead = h.distance - (self.pose.position - ray.origin).dot(direction);
@@ -619,9 +621,7 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// Replaces the mode, logging what was flown of the old one.
     fn switch(&mut self, mode: Mode) {
         // What `Stepping::Events` knew was of the old path.
-        if let Some(d) = self.deferred.flush(self.world) {
-            self.metrics.min_clearance = self.metrics.min_clearance.min(d);
-        }
+        self.deferred.flush(self.world, &mut self.metrics.min_clearance);
         self.deferred = Deferred::default();
         match std::mem::replace(&mut self.mode, mode) {
             Mode::Follow { path, s } => {
@@ -653,16 +653,11 @@ impl<'w, P: Planner> Flight<'w, P> {
                 let end = if finishing { path.length() } else { *s + step };
                 let events = self.setup.stepping == Stepping::Events;
                 let contact = self.setup.vehicle.body_radius + sensor::CONTACT_EPS;
-                // The turn flown this tick: its last arc of positive length (as
-                // `turn_flown`, read off the same spans).
+                // The turn flown this tick (`turn_flown`, read off the same spans).
                 let mut turn = None;
                 for (i, t0, t1) in path.spans(*s, end) {
                     let segment = path.segments()[i];
-                    if let Some(t) = segment.turn()
-                        && segment.slice(t0, t1).length() > 0.0
-                    {
-                        turn = Some(t);
-                    }
+                    turn = span_turn(&segment, t0, t1).or(turn);
                     if events {
                         let d = &mut self.deferred;
                         let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
@@ -680,9 +675,7 @@ impl<'w, P: Planner> Flight<'w, P> {
                             match &mut d.pending {
                                 Some((j, _, _, to)) if *j == i => *to = t1,
                                 _ => {
-                                    if let Some(c) = d.flush(self.world) {
-                                        self.metrics.min_clearance = self.metrics.min_clearance.min(c);
-                                    }
+                                    d.flush(self.world, &mut self.metrics.min_clearance);
                                     d.pending = Some((i, segment, t0, t1));
                                 }
                             }
@@ -782,5 +775,11 @@ impl<'w, P: Planner> Flight<'w, P> {
 /// last arc flown in that stretch, even if a straight piece followed it (SPEC §3.3
 /// step 6); `None` if it flew only straight.
 pub fn turn_flown(path: &Path, from: f64, to: f64) -> Option<Turn> {
-    path.pieces(from, to).filter(|(piece, _)| piece.length() > 0.0).filter_map(|(piece, _)| piece.turn()).last()
+    path.spans(from, to).filter_map(|(i, t0, t1)| span_turn(&path.segments()[i], t0, t1)).last()
+}
+
+/// The turn of `segment` flown from `t0` to `t1` metres along it: its turn if it is an
+/// arc and the stretch has positive length.
+fn span_turn(segment: &Segment, t0: f64, t1: f64) -> Option<Turn> {
+    segment.turn().filter(|_| segment.slice(t0, t1).length() > 0.0)
 }

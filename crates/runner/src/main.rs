@@ -46,11 +46,8 @@ struct Cli {
     /// summary or figures; `runner merge` joins the slices.
     #[arg(long, value_name = "K/N", requires = "out")]
     shard: Option<ShardSpec>,
-    /// How flights check each tick's motion: `events` (default: windows of each
-    /// planned segment checked once whole) or `ticks` (every tick's piece; the
-    /// reference). Same results.
-    #[arg(long, default_value = "events", value_parser = parse_stepping)]
-    stepping: planner::Stepping,
+    #[command(flatten)]
+    stepping: SteppingArg,
     /// Check the experiment (and the shard) and print the episodes it would run;
     /// run nothing and write nothing.
     #[arg(long)]
@@ -79,9 +76,8 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// How flights check each tick's motion (as for a run).
-        #[arg(long, default_value = "events", value_parser = parse_stepping)]
-        stepping: planner::Stepping,
+        #[command(flatten)]
+        stepping: SteppingArg,
     },
     /// Joins the shard folders of one experiment (`runner EXP --shard K/N`) into
     /// exactly what a single run writes: episodes.csv, summary.csv, manifest.json and
@@ -130,13 +126,18 @@ struct FlyArgs {
     /// Seconds of flight between animation frames.
     #[arg(long, default_value_t = 0.25)]
     frame_dt: f64,
-    /// How the flight checks each tick's motion (as for a run).
-    #[arg(long, default_value = "events", value_parser = parse_stepping)]
-    stepping: planner::Stepping,
+    #[command(flatten)]
+    stepping: SteppingArg,
 }
 
-fn parse_stepping(s: &str) -> Result<planner::Stepping, String> {
-    s.parse::<planner::Stepping>().map_err(|e| e.to_string())
+/// `--stepping`, shared by a run, `check` and `fly`.
+#[derive(clap::Args, Debug, Clone, Copy)]
+struct SteppingArg {
+    /// How flights check each tick's motion: `events` (default: windows of each
+    /// planned segment checked once whole) or `ticks` (every tick's piece; the
+    /// reference). Same results.
+    #[arg(long = "stepping", value_name = "STEPPING", default_value = "events")]
+    value: planner::Stepping,
 }
 
 /// A failure and its exit code.
@@ -159,7 +160,7 @@ fn main() -> ExitCode {
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly(args)) => fly(args),
         Some(Command::Check { experiments, results, threads, stepping }) => {
-            check(experiments, results, *threads, *stepping)
+            check(experiments, results, *threads, stepping.value)
         }
         Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
         None => run(&cli),
@@ -243,7 +244,7 @@ fn chosen_episode(experiment: &Experiment, args: &FlyArgs) -> Result<(EpisodeId,
 }
 
 fn fly(args: &FlyArgs) -> Result<(), Failure> {
-    let experiment = Experiment { stepping: args.stepping, ..load(&args.experiment)? };
+    let experiment = Experiment { stepping: args.stepping.value, ..load(&args.experiment)? };
     if !(args.frame_dt.is_finite() && args.frame_dt > 0.0) {
         return Err(bad_input(anyhow::anyhow!("--frame-dt must be positive, got {}", args.frame_dt)));
     }
@@ -412,7 +413,7 @@ fn run_ids(cli: &Cli, experiment: &Experiment, path: &Path) -> Result<std::ops::
 
 fn run(cli: &Cli) -> Result<(), Failure> {
     let path = cli.experiment.as_ref().expect("clap requires the experiment");
-    let experiment = Experiment { stepping: cli.stepping, ..load(path)? };
+    let experiment = Experiment { stepping: cli.stepping.value, ..load(path)? };
     let ids = run_ids(cli, &experiment, path)?;
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.

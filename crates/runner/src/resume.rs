@@ -33,10 +33,16 @@ pub fn fnv(bytes: &[u8]) -> String {
 
 /// The fingerprint of this runner's executable (its bytes, so a rebuild with other
 /// code counts as another runner; the crate version where the executable cannot be
-/// read).
+/// read). The executable is read once per process.
 pub fn runner_fingerprint() -> String {
-    let exe = std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
-    fnv(&exe)
+    static FINGERPRINT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    FINGERPRINT
+        .get_or_init(|| {
+            let exe =
+                std::env::current_exe().and_then(std::fs::read).unwrap_or_else(|_| env!("CARGO_PKG_VERSION").into());
+            fnv(&exe)
+        })
+        .clone()
 }
 
 /// The fingerprint of an experiment's source text and of this runner's executable:

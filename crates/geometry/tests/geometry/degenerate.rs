@@ -363,3 +363,21 @@ fn the_double_double_solver_alone_is_right_everywhere() {
         check(&mut hp, q, l).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
 }
+
+/// Ordinary queries never pay for the fallback: none of 10,000 seeded random queries
+/// (as in the benchmark: positions in [-10, 10]², radii log-uniform in [0.1, 10]) is
+/// handed to the double-double solver.
+#[test]
+fn ordinary_queries_are_decided_in_f64() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut fallbacks = 0;
+    for _ in 0..10_000 {
+        let mut c = || rng.random_range(-10.0f64..10.0);
+        let (a, b) = (Pose::new(c(), c(), c()), Pose::new(c(), c(), c()));
+        let r = 10f64.powf(rng.random_range(-1.0..1.0));
+        fallbacks += usize::from(!DubinsPath::decided_in_f64(a, b, r).unwrap());
+    }
+    println!("{fallbacks} of 10,000 random queries fell back to double-double");
+    assert_eq!(fallbacks, 0);
+}
