@@ -79,6 +79,7 @@ impl ConfigField {
             ConfigField::Sensor(SensorField::FieldOfView) => "field_of_view",
             ConfigField::Sensor(SensorField::Noise) => "noise",
             ConfigField::Sensor(SensorField::Dropout) => "dropout",
+            ConfigField::Sensor(SensorField::RangeRateNoise) => "range_rate_noise",
             ConfigField::Sensor(_) => "sensor",
             ConfigField::Pose => "pose",
             ConfigField::Resolution => "resolution",

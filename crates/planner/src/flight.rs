@@ -577,8 +577,8 @@ impl<'w, P: Planner> Flight<'w, P> {
                     self.world.obstacle(h.obstacle).cast_ray(self.pose.position, direction, c.range)
             {
                 let point = self.pose.position + distance * direction;
-                let hit = sensor::RayHit { distance, point, obstacle: h.obstacle, normal };
-                self.readings.push(sensor::Reading { bearing, hit });
+                let hit = sensor::RayHit { distance, point, obstacle: h.obstacle, normal, velocity: h.velocity };
+                self.readings.push(sensor::Reading { bearing, hit, range_rate: None });
             }
         }
         true

@@ -951,6 +951,7 @@ fn base_path(field: ConfigField, planner: usize) -> String {
         ConfigField::Sensor(SensorField::FieldOfView) => "sensor.field_of_view".into(),
         ConfigField::Sensor(SensorField::Noise) => "sensor.noise".into(),
         ConfigField::Sensor(SensorField::Dropout) => "sensor.dropout".into(),
+        ConfigField::Sensor(SensorField::RangeRateNoise) => "sensor.range_rate_noise".into(),
         ConfigField::Sensor(_) => "sensor".into(),
         ConfigField::Pose => "scene".into(),
         other => format!("planners[{planner}].{}", other.name()),

@@ -49,6 +49,17 @@ pub enum SensorError {
         /// Attempts spent on it.
         attempts: usize,
     },
+    /// A region whose max corner is below its min corner.
+    #[error("a region's max corner must not be below its min corner")]
+    InvalidRegion,
+    /// Motions given for a different number of obstacles.
+    #[error("{motions} motions for {obstacles} obstacles")]
+    MotionCount {
+        /// Obstacles.
+        obstacles: usize,
+        /// Motions.
+        motions: usize,
+    },
     /// A request larger than this crate accepts, refused before any work.
     #[error("{what} is {value}, above the limit of {limit}")]
     TooLarge {

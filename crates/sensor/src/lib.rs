@@ -26,12 +26,16 @@
 
 mod error;
 mod field;
+mod motion;
+mod moving;
 mod obstacle;
 mod polygon;
 mod range;
 mod world;
 
 pub use error::SensorError;
+pub use motion::Motion;
+pub use moving::{MOVING_TOLERANCE, swept_distance};
 pub use field::{FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
 pub use obstacle::{Footprint, Obstacle, ObstacleKind};
 pub use polygon::Polygon;

@@ -23,12 +23,25 @@ pub struct SensorConfig {
     pub noise_std: f64,
     /// Probability that a hit is not reported (0: never).
     pub dropout: f64,
+    /// Whether each hit also reports the obstacle's velocity along the ray, as a
+    /// Doppler radar would ([`Reading::range_rate`]).
+    pub range_rate: bool,
+    /// Standard deviation of Gaussian noise on the range rate, m/s (0: exact).
+    pub range_rate_noise: f64,
 }
 
 impl SensorConfig {
     /// The paper's sensor: one exact forward ray of `range` metres.
     pub fn forward(range: f64) -> SensorConfig {
-        SensorConfig { range, rays: 1, field_of_view: 0.0, noise_std: 0.0, dropout: 0.0 }
+        SensorConfig {
+            range,
+            rays: 1,
+            field_of_view: 0.0,
+            noise_std: 0.0,
+            dropout: 0.0,
+            range_rate: false,
+            range_rate_noise: 0.0,
+        }
     }
 
     /// The bearing of ray `i` (0-based) relative to the heading, radians: the fan
@@ -67,6 +80,15 @@ impl SensorConfig {
                 SensorError::OutOfRange { what: "sensor noise", range: "[0, ∞) metres", value: self.noise_std };
             return Err(at(SensorField::Noise)(error));
         }
+        finite("range-rate noise", self.range_rate_noise).map_err(at(SensorField::RangeRateNoise))?;
+        if self.range_rate_noise < 0.0 {
+            let error = SensorError::OutOfRange {
+                what: "range-rate noise",
+                range: "[0, ∞) m/s",
+                value: self.range_rate_noise,
+            };
+            return Err(at(SensorField::RangeRateNoise)(error));
+        }
         if !(0.0..1.0).contains(&self.dropout) {
             let error = SensorError::OutOfRange { what: "sensor dropout", range: "[0, 1)", value: self.dropout };
             return Err(at(SensorField::Dropout)(error));
@@ -89,6 +111,8 @@ pub enum SensorField {
     Noise,
     /// [`SensorConfig::dropout`].
     Dropout,
+    /// [`SensorConfig::range_rate_noise`].
+    RangeRateNoise,
 }
 
 /// An invalid [`SensorConfig`]: which field, and what is wrong with it.
@@ -110,6 +134,10 @@ pub struct Reading {
     /// The hit as reported: with noise, `distance` and `point` are the noisy ones;
     /// `obstacle` and `normal` are the truth, for evaluation only.
     pub hit: RayHit,
+    /// With [`SensorConfig::range_rate`]: the obstacle's velocity along the ray,
+    /// `velocity · direction`, m/s (positive: moving away from the sensor), with its
+    /// noise; `None` without.
+    pub range_rate: Option<f64>,
 }
 
 /// A validated sensor.
@@ -140,11 +168,18 @@ impl RangeSensor {
     /// ray draws the same numbers whether it hits or not, so the stream does not
     /// depend on the world.
     pub fn sense<R: Rng + ?Sized>(&self, world: &World, pose: Pose, rng: &mut R, out: &mut Vec<Reading>) {
+        self.sense_at(world, 0.0, pose, rng, out);
+    }
+
+    /// [`RangeSensor::sense`] at time `t` seconds: every ray is cast against the
+    /// obstacles where they are then. With `range_rate`, each ray also draws its
+    /// range-rate noise (after its range noise and dropout), hit or not.
+    pub fn sense_at<R: Rng + ?Sized>(&self, world: &World, t: f64, pose: Pose, rng: &mut R, out: &mut Vec<Reading>) {
         out.clear();
         let c = &self.config;
         for i in 0..c.rays {
             let bearing = c.bearing(i);
-            if let Some(reading) = self.cast(world, pose, bearing, rng) {
+            if let Some(reading) = self.cast(world, t, pose, bearing, rng) {
                 out.push(reading);
             }
         }
@@ -153,15 +188,17 @@ impl RangeSensor {
     /// The forward ray's hit only, whatever the number of rays (noise and dropout as
     /// in [`RangeSensor::sense`]). Allocates nothing.
     pub fn forward<R: Rng + ?Sized>(&self, world: &World, pose: Pose, rng: &mut R) -> Option<RayHit> {
-        self.cast(world, pose, 0.0, rng).map(|r| r.hit)
+        self.cast(world, 0.0, pose, 0.0, rng).map(|r| r.hit)
     }
 
-    fn cast<R: Rng + ?Sized>(&self, world: &World, pose: Pose, bearing: f64, rng: &mut R) -> Option<Reading> {
+    fn cast<R: Rng + ?Sized>(&self, world: &World, t: f64, pose: Pose, bearing: f64, rng: &mut R) -> Option<Reading> {
         let c = &self.config;
         let noise = if c.noise_std > 0.0 { c.noise_std * standard_normal(rng) } else { 0.0 };
         let dropped = c.dropout > 0.0 && rng.random::<f64>() < c.dropout;
+        let rate_noise =
+            if c.range_rate && c.range_rate_noise > 0.0 { c.range_rate_noise * standard_normal(rng) } else { 0.0 };
         let direction = geometry::direction(pose.heading + bearing);
-        let mut hit = world.cast_ray(pose.position, direction, c.range)?;
+        let mut hit = world.cast_ray_at(t, pose.position, direction, c.range)?;
         if dropped {
             return None;
         }
@@ -173,7 +210,8 @@ impl RangeSensor {
             hit.distance = distance;
             hit.point = pose.position + distance * direction;
         }
-        Some(Reading { bearing, hit })
+        let range_rate = c.range_rate.then(|| hit.velocity.dot(direction) + rate_noise);
+        Some(Reading { bearing, hit, range_rate })
     }
 }
 

@@ -5,11 +5,19 @@
 //! ray casts, distances through exact point-, segment- and arc-to-edge formulas); the
 //! BVH only decides which obstacles to look at, so a query over `n` obstacles costs
 //! about `log n` leaf tests.
+//!
+//! Obstacles may move ([`Motion`]): the BVH holds the static ones, and the queries
+//! that take a time (`*_at`, [`World::swept_clearance`]) also visit each moving one in
+//! its own frame (the query shifted by its offset), so they stay exact. In a world
+//! with no moving obstacle those queries are the static ones, bit for bit.
 
 use geometry::{DVec2, Segment};
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
 use parry2d_f64::query::Ray;
 
+use crate::error::SensorError;
+use crate::motion::Motion;
+use crate::moving::swept_distance;
 use crate::obstacle::Obstacle;
 
 /// Distances below this many metres (beyond the body radius) are contact: a path
@@ -32,11 +40,20 @@ pub struct RayHit {
     pub obstacle: ObstacleId,
     /// Outward unit normal of the boundary at the point.
     pub normal: DVec2,
+    /// The obstacle's velocity when the ray was cast, m/s (zero if static).
+    pub velocity: DVec2,
 }
 
-/// The obstacles of an episode. Immutable once built.
+/// The obstacles of an episode and how they move. Immutable once built.
 pub struct World {
     obstacles: Vec<Obstacle>,
+    /// One per obstacle, or empty when none moves.
+    motions: Vec<Motion>,
+    /// The moving obstacles' ids.
+    movers: Vec<u32>,
+    /// The BVH's leaf `i` is obstacle `statics[i]` (empty: obstacle `i`).
+    statics: Vec<u32>,
+    /// Over the static obstacles.
     bvh: Bvh,
 }
 
@@ -48,7 +65,13 @@ impl std::fmt::Debug for World {
 
 impl Clone for World {
     fn clone(&self) -> World {
-        World::new(self.obstacles.clone())
+        World {
+            obstacles: self.obstacles.clone(),
+            motions: self.motions.clone(),
+            movers: self.movers.clone(),
+            statics: self.statics.clone(),
+            bvh: self.bvh.clone(),
+        }
     }
 }
 
@@ -77,12 +100,77 @@ fn slab_entry(node: &BvhNode, origin: DVec2, inv: DVec2) -> f64 {
     if enter <= leave { enter } else { f64::INFINITY }
 }
 
+/// Where the ray `origin + t d` (`inv` = 1/d) enters the box `(lo, hi)` (as
+/// [`slab_entry`]).
+#[inline]
+fn box_entry(lo: DVec2, hi: DVec2, origin: DVec2, inv: DVec2) -> f64 {
+    let t1 = (lo - origin) * inv;
+    let t2 = (hi - origin) * inv;
+    let enter = t1.min(t2).max_element().max(0.0);
+    let leave = t1.max(t2).min_element();
+    if enter <= leave { enter } else { f64::INFINITY }
+}
+
 impl World {
     /// The world of `obstacles`; obstacle `i` gets [`ObstacleId`]`(i)`.
     pub fn new(obstacles: Vec<Obstacle>) -> World {
         let boxes: Vec<_> = obstacles.iter().map(leaf_box).collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
-        World { obstacles, bvh }
+        World { obstacles, motions: Vec::new(), movers: Vec::new(), statics: Vec::new(), bvh }
+    }
+
+    /// The world of `obstacles`, obstacle `i` moving by `motions[i]` (positions as
+    /// built are those at time 0).
+    ///
+    /// # Errors
+    /// [`SensorError::MotionCount`] unless there is one motion per obstacle.
+    pub fn moving(obstacles: Vec<Obstacle>, motions: Vec<Motion>) -> Result<World, SensorError> {
+        if motions.len() != obstacles.len() {
+            return Err(SensorError::MotionCount { obstacles: obstacles.len(), motions: motions.len() });
+        }
+        if motions.iter().all(Motion::is_static) {
+            return Ok(World::new(obstacles));
+        }
+        let ids = 0..obstacles.len() as u32;
+        let (movers, statics): (Vec<u32>, Vec<u32>) = ids.partition(|&i| !motions[i as usize].is_static());
+        let boxes: Vec<_> = statics.iter().map(|&i| leaf_box(&obstacles[i as usize])).collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
+        Ok(World { obstacles, motions, movers, statics, bvh })
+    }
+
+    /// Whether no obstacle moves.
+    pub fn is_static(&self) -> bool {
+        self.movers.is_empty()
+    }
+
+    /// How obstacle `id` moves.
+    pub fn motion(&self, id: ObstacleId) -> Motion {
+        self.motions.get(id.0 as usize).copied().unwrap_or_default()
+    }
+
+    /// The moving obstacles' ids.
+    pub fn movers(&self) -> impl Iterator<Item = ObstacleId> + '_ {
+        self.movers.iter().map(|&i| ObstacleId(i))
+    }
+
+    /// The fastest obstacle's speed, m/s (0 in a static world).
+    pub fn max_speed(&self) -> f64 {
+        self.motions.iter().map(Motion::speed).fold(0.0, f64::max)
+    }
+
+    /// Obstacle `id` where it is at time `t` (a translated copy; for plots and for
+    /// planners given the truth).
+    ///
+    /// # Errors
+    /// [`SensorError`] only if the translated coordinates overflow.
+    pub fn obstacle_at(&self, id: ObstacleId, t: f64) -> Result<Obstacle, SensorError> {
+        let offset = self.motion(id).offset(t);
+        let o = self.obstacle(id);
+        if offset == DVec2::ZERO { Ok(o.clone()) } else { o.transformed(offset, 0.0, 1.0) }
+    }
+
+    fn leaf_id(&self, leaf: u32) -> u32 {
+        if self.statics.is_empty() { leaf } else { self.statics[leaf as usize] }
     }
 
     /// A world with no obstacles.
@@ -112,34 +200,77 @@ impl World {
 
     /// The obstacle containing `p` (inside or on the boundary), if any.
     pub fn containing(&self, p: DVec2) -> Option<ObstacleId> {
-        self.nearest_within(p, p, 0.0, |o| o.distance_to_point(p)).map(|(id, _)| id)
+        self.containing_at(0.0, p)
+    }
+
+    /// The obstacle containing `p` at time `t`, if any.
+    pub fn containing_at(&self, t: f64, p: DVec2) -> Option<ObstacleId> {
+        self.nearest_within(p, p, 0.0, |o| o.distance_to_point(p)).map(|(id, _)| id).or_else(|| {
+            self.movers().find(|&id| self.obstacle(id).contains(p - self.motion(id).offset(t)))
+        })
     }
 
     /// The nearest obstacle to `p` and the signed distance to its boundary (negative
     /// inside), metres; `None` in an empty world.
     pub fn clearance(&self, p: DVec2) -> Option<(ObstacleId, f64)> {
-        let (id, d) = self.nearest_within(p, p, f64::INFINITY, |o| o.distance_to_point(p))?;
+        self.clearance_at(0.0, p)
+    }
+
+    /// [`World::clearance`] with every obstacle where it is at time `t`.
+    pub fn clearance_at(&self, t: f64, p: DVec2) -> Option<(ObstacleId, f64)> {
+        let mut best = self.nearest_within(p, p, f64::INFINITY, |o| o.distance_to_point(p));
+        for id in self.movers() {
+            let d = self.obstacle(id).distance_to_point(p - self.motion(id).offset(t));
+            if best.is_none_or(|(_, b)| d < b) {
+                best = Some((id, d));
+            }
+        }
+        let (id, d) = best?;
         if d > 0.0 {
             Some((id, d))
         } else {
             // Inside one obstacle (or several touching): report its depth.
-            Some((id, self.obstacle(id).signed_distance(p)))
+            Some((id, self.obstacle(id).signed_distance(p - self.motion(id).offset(t))))
         }
     }
 
     /// The first obstacle the ray from `origin` along unit `direction` meets within
     /// `max_range` metres.
     pub fn cast_ray(&self, origin: DVec2, direction: DVec2, max_range: f64) -> Option<RayHit> {
+        self.cast_ray_at(0.0, origin, direction, max_range)
+    }
+
+    /// [`World::cast_ray`] with every obstacle where it is at time `t`.
+    pub fn cast_ray_at(&self, t: f64, origin: DVec2, direction: DVec2, max_range: f64) -> Option<RayHit> {
         let ray = Ray::new(origin, direction);
         let inv = direction.recip();
-        let (leaf, _) = self.bvh.find_best(
+        let found = self.bvh.find_best(
             max_range,
             |node: &BvhNode, _| slab_entry(node, origin, inv),
-            |leaf, best| self.obstacles[leaf as usize].ray_distance(&ray, best),
-        )?;
-        let id = ObstacleId(leaf);
-        let (distance, normal) = self.obstacle(id).cast_ray(origin, direction, max_range)?;
-        Some(RayHit { distance, point: origin + distance * direction, obstacle: id, normal })
+            |leaf, best| self.obstacles[self.leaf_id(leaf) as usize].ray_distance(&ray, best),
+        );
+        let mut best = found.and_then(|(leaf, _)| {
+            let id = ObstacleId(self.leaf_id(leaf));
+            let (distance, normal) = self.obstacle(id).cast_ray(origin, direction, max_range)?;
+            Some(RayHit { distance, point: origin + distance * direction, obstacle: id, normal, velocity: DVec2::ZERO })
+        });
+        for id in self.movers() {
+            let range = best.map_or(max_range, |h| h.distance);
+            let motion = self.motion(id);
+            let o = self.obstacle(id);
+            let local = origin - motion.offset(t);
+            let (lo, hi) = o.aabb();
+            if box_entry(lo, hi, local, inv) > range {
+                continue;
+            }
+            if let Some((distance, normal)) = o.cast_ray(local, direction, range)
+                && best.is_none_or(|h| distance < h.distance)
+            {
+                let point = origin + distance * direction;
+                best = Some(RayHit { distance, point, obstacle: id, normal, velocity: motion.velocity(t) });
+            }
+        }
+        best
     }
 
     /// The obstacle nearest to a path segment (line or arc) and the exact distance
@@ -160,6 +291,44 @@ impl World {
         self.nearest_within(lo, hi, limit, |o| o.distance_to_segment(segment)).map(|(id, _)| id)
     }
 
+    /// The obstacle nearest to a vehicle flying `segment` at `speed` m/s from time
+    /// `t0`, every obstacle moving as it does, and the distance between them (zero on
+    /// contact), metres. Static obstacles are measured exactly, moving ones to within
+    /// [`crate::MOVING_TOLERANCE`] and never above the truth (see [`crate::swept_distance`]).
+    /// A moving obstacle is only reported if it comes closer than `limit` (or than
+    /// the nearest static one): pass the smallest distance that still matters.
+    pub fn swept_clearance(&self, segment: &Segment, t0: f64, speed: f64, limit: f64) -> Option<(ObstacleId, f64)> {
+        let (lo, hi) = segment.aabb();
+        let mut best = self.nearest_within(lo, hi, f64::INFINITY, |o| o.distance_to_segment(segment));
+        if self.movers.is_empty() {
+            return best;
+        }
+        let t1 = t0 + if speed > 0.0 { segment.length() / speed } else { 0.0 };
+        for id in self.movers() {
+            let bound = best.map_or(limit, |(_, b)| b.min(limit));
+            let motion = self.motion(id);
+            let o = self.obstacle(id);
+            // The box the obstacle sweeps over the flight: its offsets are piecewise
+            // linear, so their extremes are at the pieces' ends.
+            let (mut off_lo, mut off_hi) = (motion.offset(t0), motion.offset(t0));
+            motion.pieces(t0, t1, |_, b, _| {
+                let q = motion.offset(b);
+                off_lo = off_lo.min(q);
+                off_hi = off_hi.max(q);
+            });
+            let (olo, ohi) = o.aabb();
+            let gap = ((olo + off_lo) - hi).max(lo - (ohi + off_hi)).max(DVec2::ZERO).length();
+            if gap >= bound {
+                continue;
+            }
+            let d = swept_distance(o, &motion, segment, t0, speed, bound);
+            if best.is_none_or(|(_, b)| d < b) {
+                best = Some((id, d));
+            }
+        }
+        best
+    }
+
     /// The obstacle minimising `distance`, among those whose box is closer than
     /// `limit` to the query box `(lo, hi)`, if its distance is below `limit` (or zero
     /// when `limit` is zero).
@@ -175,8 +344,8 @@ impl World {
         let (leaf, d) = self.bvh.find_best(
             bound,
             |node: &BvhNode, _| box_gap(node, lo, hi),
-            |leaf, _| Some(distance(&self.obstacles[leaf as usize])),
+            |leaf, _| Some(distance(&self.obstacles[self.leaf_id(leaf) as usize])),
         )?;
-        Some((ObstacleId(leaf), d))
+        Some((ObstacleId(self.leaf_id(leaf)), d))
     }
 }

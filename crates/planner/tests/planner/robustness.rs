@@ -75,6 +75,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
             field_of_view: 0.0,
             noise_std: if rng.random_bool(0.3) { rng.random_range(0.0..1.0) } else { 0.0 },
             dropout: if rng.random_bool(0.3) { rng.random_range(0.0..0.5) } else { 0.0 },
+            ..SensorConfig::forward(range)
         },
         sensor_rate,
         planner: if rng.random_bool(0.1) {

@@ -3,6 +3,7 @@
 
 mod brute_force;
 mod field;
+mod moving;
 mod range;
 mod rays;
 mod swept;
