@@ -1,5 +1,5 @@
 //! Known-map planning at 10, 50 and 200 circles, one online replan, one whole episode
-//! on a 10-obstacle field, and one estimate of a track of 100 to 100,000 noisy points
+//! on a 10-obstacle field, one on a 20-obstacle field static and moving, and one estimate of a track of 100 to 100,000 noisy points
 //! (the cost of a turning tick must not grow with the track).
 //!
 //! Run: `cargo bench -p planner --bench planning`.
@@ -9,30 +9,35 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use geometry::{Circle, DVec2, Pose};
 use planner::{
-    EstimatorConfig, Fit, FlightConfig, OnlineConfig, PlannerChoice, Sighting, TangentGraph, TrackPoints, Vehicle,
-    avoidance_circles, estimate, fly,
+    EstimatorConfig, Fit, FlightConfig, OnlineConfig, PlannerChoice, Sighting, Stepping, TangentGraph, TrackPoints,
+    Vehicle, avoidance_circles, estimate, fly,
 };
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
+use sensor::{FieldMotion, FieldSpec, SensorConfig, ShapeMix, World};
 
 /// A field of `count` obstacles between start (0, 0) and goal (length, 0), about one
 /// obstacle per 300 m² of a corridor 60 m wide.
 fn field(count: usize, shapes: ShapeMix, seed: u64) -> (World, Pose, Pose) {
     let length = (300.0 * count as f64 / 60.0).max(100.0);
     let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(length, 0.0, 0.0));
-    let spec = FieldSpec {
-        count,
+    let spec = FieldSpec { count, shapes, ..field_spec(length, start, goal) };
+    (spec.generate(seed).expect("field places"), start, goal)
+}
+
+/// The corridor of [`field`], `length` metres long.
+fn field_spec(length: f64, start: Pose, goal: Pose) -> FieldSpec {
+    FieldSpec {
+        count: 0,
         region: (DVec2::new(10.0, -30.0), DVec2::new(length - 10.0, 30.0)),
-        shapes,
+        shapes: ShapeMix::EVEN,
         size: (1.0, 4.0),
         rotate: true,
         keep_out: vec![Circle::new(start.position, 15.0), Circle::new(goal.position, 15.0)],
         min_gap: 2.0,
         max_attempts: 2000,
-    };
-    (spec.generate(seed).expect("field places"), start, goal)
+    }
 }
 
 fn known_map(c: &mut Criterion) {
@@ -77,6 +82,39 @@ fn episode(c: &mut Criterion) {
     });
 }
 
+/// One episode of the paper's planner on a 20-obstacle field, the obstacles static
+/// (under both steppings) and the same obstacles moving at 0.5-1.5 m/s, bouncing in
+/// the corridor (with moving obstacles every tick is sensed and checked).
+fn moving_episode(c: &mut Criterion) {
+    let (world, start, goal) = field(20, ShapeMix::EVEN, 5);
+    let spec = FieldSpec { count: 20, ..field_spec(goal.position.x, start, goal) };
+    let motion = FieldMotion { speed: (0.5, 1.5), heading: (0.0, std::f64::consts::TAU), bounce: true };
+    let motions = motion.motions(&spec, world.obstacles(), 9).expect("motions");
+    let moving = World::moving(world.obstacles().to_vec(), motions).expect("a moving world");
+    let config = |stepping| FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+        sensor: SensorConfig::forward(30.0),
+        sensor_rate: 20.0,
+        planner: PlannerChoice::Online(OnlineConfig::default()),
+        max_time: None,
+        stepping,
+    };
+    let mut group = c.benchmark_group("episode_20_obstacles");
+    for (name, w, stepping) in [
+        ("static_events", &world, Stepping::Events),
+        ("static_ticks", &world, Stepping::Ticks),
+        ("moving", &moving, Stepping::Events),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut rng = ChaCha8Rng::seed_from_u64(1);
+                fly(w, start, goal, config(stepping), &mut rng).map(|l| l.metrics.flown_length)
+            })
+        });
+    }
+    group.finish();
+}
+
 /// A track of `n` noisy detections around an obstacle of radius 5 m: a fan sensor's
 /// view of it over many laps of circling.
 fn long_track(n: usize) -> TrackPoints {
@@ -105,5 +143,5 @@ fn estimate_long_track(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, known_map, replan, episode, estimate_long_track);
+criterion_group!(benches, known_map, replan, episode, moving_episode, estimate_long_track);
 criterion_main!(benches);

@@ -421,7 +421,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             replans: 0,
             infeasible_replans: 0,
             detections: 0,
-            min_clearance: world.clearance(start.position).map_or(f64::INFINITY, |(_, c)| c.max(0.0)),
+            min_clearance: world.clearance_at(0.0, start.position).map_or(f64::INFINITY, |(_, c)| c.max(0.0)),
             flight_time: 0.0,
         };
         let plans = vec![PlannedPath { time: 0.0, path: path.clone() }];
@@ -510,7 +510,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         let senses = self.planner.senses();
         if senses {
             if !self.sense_along_line() {
-                self.sensor.sense(self.world, self.pose, rng, &mut self.readings);
+                self.sensor.sense_at(self.world, self.time, self.pose, rng, &mut self.readings);
             }
         } else {
             self.readings.clear();
@@ -542,13 +542,19 @@ impl<'w, P: Planner> Flight<'w, P> {
         self.act(decision);
     }
 
+    /// Whether [`Stepping::Events`] is on: asked for, and the world is static (with
+    /// moving obstacles every tick is checked and sensed).
+    fn events(&self) -> bool {
+        self.setup.stepping == Stepping::Events && self.world.is_static()
+    }
+
     /// With [`Stepping::Events`], the paper's sensor (one forward ray, no noise or
     /// dropout, so no generator draws to keep in step) on a line segment of the
     /// planned path: the readings from the segment's one [`LineRay`]. Returns whether
     /// it sensed.
     fn sense_along_line(&mut self) -> bool {
         let c = *self.sensor.config();
-        if self.setup.stepping != Stepping::Events || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 {
+        if !self.events() || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
             return false;
         }
         let Mode::Follow { path, s } = &self.mode else { return false };
@@ -643,18 +649,23 @@ impl<'w, P: Planner> Flight<'w, P> {
     }
 
     /// Flies one tick of the current mode: returns the metres advanced and whether the
-    /// goal was reached; `check` sees every piece flown.
-    fn advance(&mut self, step: f64, check: &mut impl FnMut(&Segment)) -> (f64, bool) {
+    /// goal was reached; `check` sees every piece flown, with the metres flown in this
+    /// tick before it.
+    fn advance(&mut self, step: f64, check: &mut impl FnMut(&Segment, f64)) -> (f64, bool) {
+        let events = self.events();
         match &mut self.mode {
             Mode::Follow { path, s } => {
                 // Snapped to the end, so that round-off never leaves a sliver of path
                 // (and an extra tick) before the goal.
                 let finishing = path.length() - *s <= step;
                 let end = if finishing { path.length() } else { *s + step };
-                let events = self.setup.stepping == Stepping::Events;
                 let contact = self.setup.vehicle.body_radius + sensor::CONTACT_EPS;
                 // The turn flown this tick (`turn_flown`, read off the same spans).
                 let mut turn = None;
+                // Metres of this tick flown before the span (moving obstacles need the
+                // time of each piece; events are off with them, so the skipped spans
+                // need not count).
+                let mut before = 0.0;
                 for (i, t0, t1) in path.spans(*s, end) {
                     let segment = path.segments()[i];
                     turn = span_turn(&segment, t0, t1).or(turn);
@@ -682,7 +693,8 @@ impl<'w, P: Planner> Flight<'w, P> {
                             continue;
                         }
                     }
-                    check(&segment.slice(t0, t1));
+                    check(&segment.slice(t0, t1), before);
+                    before += t1 - t0;
                 }
                 let advance = (end - *s).max(0.0);
                 self.last_turn = turn;
@@ -694,7 +706,7 @@ impl<'w, P: Planner> Flight<'w, P> {
                 let start = arc.length();
                 arc.sweep += step / arc.circle.radius;
                 let piece = Segment::Arc(*arc).slice(start, arc.length());
-                check(&piece);
+                check(&piece, 0.0);
                 let d = arc.length();
                 self.pose = Pose::from_position(arc.point_at(d), *heading + arc.circle.turn.sign() * arc.sweep);
                 self.last_turn = Some(arc.circle.turn);
@@ -703,7 +715,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             Mode::Straight { line } => {
                 let from = line.end();
                 line.length += step;
-                check(&Segment::Line(Line { start: from, direction: line.direction, length: step }));
+                check(&Segment::Line(Line { start: from, direction: line.direction, length: step }), 0.0);
                 self.pose = Pose::from_position(line.end(), self.pose.heading);
                 self.last_turn = None;
                 (step, false)
@@ -714,14 +726,18 @@ impl<'w, P: Planner> Flight<'w, P> {
     fn fly(&mut self) {
         let v = self.setup.vehicle;
         let step = v.speed * self.dt;
-        let (world, body) = (self.world, v.body_radius);
+        let (world, body, now) = (self.world, v.body_radius, self.time);
         let mut collided = false;
         let mut clearance = self.metrics.min_clearance;
         // One exact query per piece gives both the clearance and the collision; contact
-        // at exactly the body radius counts (SPEC §1).
+        // at exactly the body radius counts (SPEC §1). Moving obstacles are measured in
+        // their frames over the piece's time; one that stays farther than the
+        // clearance so far (and the contact distance) changes nothing and is not
+        // refined.
         let contact = body + sensor::CONTACT_EPS;
-        let mut check = |segment: &Segment| {
-            if let Some((_, d)) = world.segment_clearance(segment) {
+        let mut check = |segment: &Segment, before: f64| {
+            let limit = clearance.max(contact);
+            if let Some((_, d)) = world.swept_clearance(segment, now + before / v.speed, v.speed, limit) {
                 clearance = clearance.min(d);
                 collided |= d < contact;
             }

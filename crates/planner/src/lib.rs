@@ -44,7 +44,7 @@ pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
 pub use online::{GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent};
-pub use planners::{FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
+pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 
 /// serde, for the `impl_named!` macro (the `serde` feature).
 #[cfg(feature = "serde")]

@@ -6,7 +6,8 @@
 //! - [`KnownPlanner`]: the known-map planner on the true obstacles' enclosing circles,
 //!   flown without sensing (the upper bound of quality), or hybrid A* on the
 //!   rasterised true map;
-//! - [`BugPlanner`], [`GridPlanner`]: the baselines.
+//! - [`BugPlanner`], [`GridPlanner`]: the baselines;
+//! - [`DirectPlanner`]: the obstacle-free Dubins path, never replanned (the floor).
 
 use geometry::{DubinsPath, Pose};
 use rand::Rng;
@@ -39,6 +40,8 @@ pub enum PlannerChoice {
     Grid(GridConfig),
     /// Hybrid A* on the true map ([`KnownPlanner::on_grid`]): the second reference.
     KnownGrid(GridConfig),
+    /// The obstacle-free Dubins path, never replanned ([`DirectPlanner`]): the floor.
+    Direct,
 }
 
 impl PlannerChoice {
@@ -52,6 +55,7 @@ impl PlannerChoice {
             PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance),
             PlannerChoice::Bug(c) => c.validate(sensor.rays, sensor.range),
             PlannerChoice::Grid(c) | PlannerChoice::KnownGrid(c) => c.validate(),
+            PlannerChoice::Direct => Ok(()),
         }
     }
 
@@ -71,6 +75,7 @@ impl PlannerChoice {
             PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor)),
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
             PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, c, r, start, goal)),
+            PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
         }
     }
 }
@@ -211,6 +216,36 @@ impl Planner for KnownPlanner {
     fn counters(&self) -> Counters {
         let missed = u32::from(!self.found);
         Counters { replans: missed, infeasible_replans: missed, detections: 0 }
+    }
+}
+
+/// Flies the obstacle-free Dubins path from start to goal and never replans, senses
+/// nothing: the floor every planner must beat, and a flight whose geometry can be
+/// checked by hand (a straight line when the goal is dead ahead).
+#[derive(Debug, Clone, Copy)]
+pub struct DirectPlanner {
+    /// `r`, metres.
+    pub turn_radius: f64,
+}
+
+impl Planner for DirectPlanner {
+    fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+        match DubinsPath::shortest(start, goal, self.turn_radius) {
+            Ok(d) => Begin::Follow(d.to_path()),
+            Err(_) => Begin::NoPath,
+        }
+    }
+
+    fn senses(&self) -> bool {
+        false
+    }
+
+    fn tick(&mut self, _: &Observation<'_>) -> Decision {
+        Decision::Keep
+    }
+
+    fn counters(&self) -> Counters {
+        Counters::default()
     }
 }
 

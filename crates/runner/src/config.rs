@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use geometry::{Circle, DVec2, Pose};
 use planner::{ConfigField, EstimatorConfig, Fit, FlightConfig, Memory, Named, OnlineConfig, PlannerChoice, Vehicle};
-use sensor::{FieldSpec, Obstacle, SensorConfig, SensorField, ShapeMix};
+use sensor::{FieldMotion, FieldSpec, Motion, Obstacle, SensorConfig, SensorField, ShapeMix};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
@@ -201,6 +201,16 @@ pub enum ObstacleFile {
         center: [f64; 2],
         /// Radius, metres.
         radius: f64,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
     },
     /// A rotated rectangle.
     Rectangle {
@@ -213,16 +223,46 @@ pub enum ObstacleFile {
         /// Rotation, radians.
         #[serde(default)]
         rotation: f64,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
     },
     /// A convex polygon.
     ConvexPolygon {
         /// Vertices `[[x, y], ...]`.
         vertices: Vec<[f64; 2]>,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
     },
     /// A simple polygon.
     Polygon {
         /// Vertices.
         vertices: Vec<[f64; 2]>,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
     },
     /// An L shape.
     LShape(ArmsFile),
@@ -231,7 +271,7 @@ pub enum ObstacleFile {
 }
 
 /// The size of an L or U shape.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmsFile {
     /// Centre of its bounding box.
@@ -245,6 +285,41 @@ pub struct ArmsFile {
     /// Rotation, radians.
     #[serde(default)]
     pub rotation: f64,
+    /// Velocity `[vx, vy]`, m/s (default: static).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// `linear` (default) or `bounce` (off `region`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<String>,
+    /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<[[f64; 2]; 2]>,
+}
+
+/// How a moving obstacle moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// At a constant velocity for ever.
+    Linear,
+    /// Reflecting off a region's sides.
+    Bounce,
+}
+
+/// An obstacle's motion keys as written: velocity, motion, region.
+type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>);
+
+impl ObstacleFile {
+    /// Its motion keys.
+    fn motion_keys(&self) -> MotionKeys<'_> {
+        match self {
+            ObstacleFile::Circle { velocity, motion, region, .. }
+            | ObstacleFile::Rectangle { velocity, motion, region, .. }
+            | ObstacleFile::ConvexPolygon { velocity, motion, region, .. }
+            | ObstacleFile::Polygon { velocity, motion, region, .. } => (*velocity, motion.as_deref(), *region),
+            ObstacleFile::LShape(a) | ObstacleFile::UShape(a) => (a.velocity, a.motion.as_deref(), a.region),
+        }
+    }
 }
 
 /// Jitter of fixed obstacles per seed.
@@ -287,6 +362,15 @@ pub struct FieldFile {
     /// Placement attempts per obstacle.
     #[serde(default = "default_attempts")]
     pub max_attempts: usize,
+    /// `[min, max]` obstacle speed, m/s (default: static obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<[f64; 2]>,
+    /// `[min, max]` obstacle heading, radians (default `[0, 2π]`; needs `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<[f64; 2]>,
+    /// `linear` (default) or `bounce` off the region (needs `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionKind>,
 }
 
 fn yes() -> bool {
@@ -381,6 +465,8 @@ pub enum PlannerKind {
     Grid,
     /// Hybrid A* on the true map (a second reference).
     KnownGrid,
+    /// The obstacle-free Dubins path, never replanned (the floor).
+    Direct,
 }
 
 impl Named for PlannerKind {
@@ -392,6 +478,7 @@ impl Named for PlannerKind {
         PlannerKind::Bug,
         PlannerKind::Grid,
         PlannerKind::KnownGrid,
+        PlannerKind::Direct,
     ];
 
     fn name(self) -> &'static str {
@@ -402,6 +489,7 @@ impl Named for PlannerKind {
             PlannerKind::Bug => "bug",
             PlannerKind::Grid => "grid",
             PlannerKind::KnownGrid => "known_grid",
+            PlannerKind::Direct => "direct",
         }
     }
 }
@@ -659,6 +747,7 @@ impl ResolvedPlanner {
             }),
             PlannerKind::Grid => PlannerChoice::Grid(grid),
             PlannerKind::KnownGrid => PlannerChoice::KnownGrid(grid),
+            PlannerKind::Direct => PlannerChoice::Direct,
         }
     }
 
@@ -670,7 +759,7 @@ impl ResolvedPlanner {
 
     /// Whether it senses with a safe distance (every kind but the map-knowing ones).
     pub fn uses_safe_distance(&self) -> bool {
-        !matches!(self.kind, PlannerKind::Known | PlannerKind::KnownGrid)
+        !matches!(self.kind, PlannerKind::Known | PlannerKind::KnownGrid | PlannerKind::Direct)
     }
 }
 
@@ -761,6 +850,10 @@ pub struct Experiment {
     pub goal: Pose,
     /// The random field, if any.
     pub field: Option<FieldSpec>,
+    /// How each fixed obstacle moves (one per obstacle).
+    pub motions: Vec<MotionSpec>,
+    /// How the field's obstacles move, if they do.
+    pub field_motion: Option<FieldMotion>,
     /// The figures.
     pub plots: Vec<PlotSpec>,
     /// How flights check each tick (not from the file: `--stepping` on the command
@@ -768,7 +861,35 @@ pub struct Experiment {
     pub stepping: planner::Stepping,
 }
 
+/// How a fixed obstacle moves: its velocity and, for a bounce, the region it stays in.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotionSpec {
+    /// m/s (zero: static).
+    pub velocity: DVec2,
+    /// `(min, max)` corners of the region it bounces in; `None`: linear.
+    pub bounce: Option<(DVec2, DVec2)>,
+}
+
+impl MotionSpec {
+    /// The motion of obstacle `o` (the bounce depends on its box, so it is made for
+    /// each jittered variant).
+    ///
+    /// # Errors
+    /// [`sensor::SensorError`] for non-finite numbers (checked when the file is read).
+    pub fn of(&self, o: &Obstacle) -> Result<Motion, sensor::SensorError> {
+        match self.bounce {
+            None => Motion::linear(self.velocity),
+            Some(region) => Motion::bounce(self.velocity, o.aabb(), region),
+        }
+    }
+}
+
 impl Experiment {
+    /// Whether any obstacle of the scene moves.
+    pub fn is_moving(&self) -> bool {
+        self.field_motion.is_some_and(|m| m.speed.1 > 0.0) || self.motions.iter().any(|m| m.velocity != DVec2::ZERO)
+    }
+
     /// Reads and validates `path`.
     ///
     /// # Errors
@@ -970,14 +1091,14 @@ fn point(v: [f64; 2]) -> DVec2 {
 
 fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
     match o {
-        ObstacleFile::Circle { center, radius } => Obstacle::circle(point(*center), *radius),
-        ObstacleFile::Rectangle { center, width, height, rotation } => {
+        ObstacleFile::Circle { center, radius, .. } => Obstacle::circle(point(*center), *radius),
+        ObstacleFile::Rectangle { center, width, height, rotation, .. } => {
             Obstacle::rectangle(point(*center), *width, *height, *rotation)
         }
-        ObstacleFile::ConvexPolygon { vertices } => {
+        ObstacleFile::ConvexPolygon { vertices, .. } => {
             Obstacle::convex_polygon(vertices.iter().map(|v| point(*v)).collect())
         }
-        ObstacleFile::Polygon { vertices } => Obstacle::polygon(vertices.iter().map(|v| point(*v)).collect()),
+        ObstacleFile::Polygon { vertices, .. } => Obstacle::polygon(vertices.iter().map(|v| point(*v)).collect()),
         ObstacleFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
         ObstacleFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
     }
@@ -989,8 +1110,8 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
-    let obstacles = obstacles(&file.scene, start, goal, fail)?;
-    let field = field(&file.scene, start, goal, fail)?;
+    let (obstacles, motions) = obstacles(&file.scene, start, goal, fail)?;
+    let (field, field_motion) = field(&file.scene, start, goal, fail)?;
     let cells = cells(&file, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
@@ -1003,9 +1124,25 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
         start,
         goal,
         field,
+        motions,
+        field_motion,
         plots,
         stepping: planner::Stepping::default(),
     };
+    if experiment.is_moving() {
+        for (i, p) in experiment.file.planners.iter().enumerate() {
+            if matches!(p.kind, PlannerKind::Known | PlannerKind::KnownGrid) {
+                return Err(fail(
+                    &format!("planners[{i}].kind"),
+                    format!(
+                        "kind {:?} plans on a static map and the scene has moving obstacles \
+                         (a clairvoyant reference for moving scenes is not built yet)",
+                        p.kind.name()
+                    ),
+                ));
+            }
+        }
+    }
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",
@@ -1043,11 +1180,54 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
     Ok(())
 }
 
-fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Vec<Obstacle>, ExperimentError> {
+/// The motion keys of fixed obstacle `i`.
+fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result<MotionSpec, ExperimentError> {
+    let at = |key: &str| format!("scene.obstacles[{i}].{key}");
+    let (velocity, motion, region) = o.motion_keys();
+    let Some(v) = velocity else {
+        if motion.is_some() {
+            return Err(fail(&at("motion"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
+        }
+        if region.is_some() {
+            return Err(fail(&at("region"), "is only for motion = \"bounce\", which needs a velocity".into()));
+        }
+        return Ok(MotionSpec::default());
+    };
+    let velocity = point(v);
+    Motion::linear(velocity).map_err(|e| fail(&at("velocity"), e.to_string()))?;
+    let kind = match motion {
+        None | Some("linear") => MotionKind::Linear,
+        Some("bounce") => MotionKind::Bounce,
+        Some(other) => {
+            return Err(fail(&at("motion"), format!("unknown motion {other:?}: expected \"linear\" or \"bounce\"")));
+        }
+    };
+    let bounce = match (kind, region) {
+        (MotionKind::Linear, None) => None,
+        (MotionKind::Linear, Some(_)) => {
+            return Err(fail(&at("region"), "is only for motion = \"bounce\"".into()));
+        }
+        (MotionKind::Bounce, None) => {
+            return Err(fail(&at("motion"), "\"bounce\" needs region = [[min_x, min_y], [max_x, max_y]]".into()));
+        }
+        (MotionKind::Bounce, Some(r)) => {
+            let region = (point(r[0]), point(r[1]));
+            Motion::bounce(velocity, (region.0, region.0), region).map_err(|e| fail(&at("region"), e.to_string()))?;
+            Some(region)
+        }
+    };
+    Ok(MotionSpec { velocity, bounce })
+}
+
+type Fixed = (Vec<Obstacle>, Vec<MotionSpec>);
+
+fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Fixed, ExperimentError> {
     let mut obstacles = Vec::with_capacity(scene.obstacles.len());
+    let mut motions = Vec::with_capacity(scene.obstacles.len());
     for (i, o) in scene.obstacles.iter().enumerate() {
         let at = format!("scene.obstacles[{i}]");
         let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
+        motions.push(motion_spec(o, i, fail)?);
         for (what, p) in [("start", start), ("goal", goal)] {
             if built.contains(p.position) {
                 return Err(fail(&at, format!("the {what} pose is inside this obstacle")));
@@ -1065,11 +1245,42 @@ fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Res
             return Err(fail("scene.jitter.scale", format!("must be below 1, got {}", j.scale)));
         }
     }
-    Ok(obstacles)
+    Ok((obstacles, motions))
 }
 
-fn field(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Option<FieldSpec>, ExperimentError> {
-    let Some(f) = &scene.field else { return Ok(None) };
+/// The field's motion keys.
+fn field_motion(f: &FieldFile, fail: &Fail<'_>) -> Result<Option<FieldMotion>, ExperimentError> {
+    let Some(speed) = f.speed else {
+        for (key, set) in [("heading", f.heading.is_some()), ("motion", f.motion.is_some())] {
+            if set {
+                return Err(fail(&format!("scene.field.{key}"), "needs speed = [min, max] (m/s)".into()));
+            }
+        }
+        return Ok(None);
+    };
+    let motion = FieldMotion {
+        speed: (speed[0], speed[1]),
+        heading: f.heading.map_or((0.0, std::f64::consts::TAU), |h| (h[0], h[1])),
+        bounce: f.motion == Some(MotionKind::Bounce),
+    };
+    for (key, (lo, hi)) in [("speed", motion.speed), ("heading", motion.heading)] {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(fail(&format!("scene.field.{key}"), format!("must be finite, got [{lo}, {hi}]")));
+        }
+        if lo > hi {
+            return Err(fail(&format!("scene.field.{key}"), format!("min must not exceed max, got [{lo}, {hi}]")));
+        }
+    }
+    if motion.speed.0 < 0.0 {
+        return Err(fail("scene.field.speed", format!("must not be negative, got [{}, {}]", speed[0], speed[1])));
+    }
+    Ok(Some(motion))
+}
+
+type FieldParts = (Option<FieldSpec>, Option<FieldMotion>);
+
+fn field(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<FieldParts, ExperimentError> {
+    let Some(f) = &scene.field else { return Ok((None, None)) };
     if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
         return Err(fail("scene.field.keep_out", format!("must be finite and non-negative, got {}", f.keep_out)));
     }
@@ -1091,7 +1302,7 @@ fn field(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<
         max_attempts: f.max_attempts,
     };
     spec.validate().map_err(|e| fail("scene.field", e.to_string()))?;
-    Ok(Some(spec))
+    Ok((Some(spec), field_motion(f, fail)?))
 }
 
 /// The cell every sweep starts from: the file's base values.
@@ -1137,6 +1348,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
             field_of_view: s.field_of_view,
             noise_std: s.noise,
             dropout: s.dropout,
+            ..SensorConfig::forward(s.range)
         },
         sensor_rate: s.rate,
         max_time: file.max_time,

@@ -90,6 +90,10 @@ pub struct EpisodeRecord {
     pub sweep: String,
     /// Estimates whose core was a circle fit rather than the enclosing circle.
     pub fitted_estimates: u32,
+    /// The fastest obstacle's speed in the scene, m/s: a column only in experiments
+    /// with moving obstacles (so that static experiments' files are as they were).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_speed: Option<Num>,
 }
 
 impl EpisodeRecord {
@@ -110,9 +114,14 @@ impl EpisodeRecord {
         }
     }
 
-    /// The column names, in order.
+    /// The column names, in order, of a static experiment.
     pub fn columns() -> Vec<String> {
-        header_of(&EpisodeRecord::example())
+        EpisodeRecord::columns_of(false)
+    }
+
+    /// The column names, in order, of an experiment with moving obstacles or without.
+    pub fn columns_of(moving: bool) -> Vec<String> {
+        header_of(&EpisodeRecord { obstacle_speed: moving.then_some(Num(0.0)), ..EpisodeRecord::example() })
     }
 
     /// The fields as `(column, text)`, exactly as the CSV row holds them.
@@ -122,7 +131,7 @@ impl EpisodeRecord {
         let bytes = w.into_inner().expect("an in-memory writer");
         let mut r = csv::ReaderBuilder::new().has_headers(false).from_reader(&bytes[..]);
         let row = r.records().next().and_then(Result::ok).unwrap_or_default();
-        EpisodeRecord::columns().into_iter().zip(row.iter().map(String::from)).collect()
+        header_of(self).into_iter().zip(row.iter().map(String::from)).collect()
     }
 
     fn example() -> EpisodeRecord {
@@ -148,6 +157,7 @@ impl EpisodeRecord {
             path_deviation: Num(0.0),
             sweep: String::new(),
             fitted_estimates: 0,
+            obstacle_speed: None,
         }
     }
 }

@@ -122,7 +122,7 @@ pub fn count_rows(
     }
     let mut reader = csv::Reader::from_reader(bytes);
     let header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-    if header != EpisodeRecord::columns() {
+    if header != EpisodeRecord::columns_of(experiment.is_moving()) {
         bail!("{} does not have the episodes.csv header", file.display());
     }
     let mut order = episodes(experiment).skip(ids.start as usize).take(ids.end.saturating_sub(ids.start) as usize);

@@ -75,6 +75,8 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
             }
         }
     }
+    // The fixed obstacles' motions (a bounce depends on the jittered box).
+    let mut motions = obstacles.iter().zip(&experiment.motions).map(|(o, m)| m.of(o)).collect::<Result<Vec<_>, _>>()?;
     if let Some(field) = &experiment.field {
         // A cell may set the obstacle count: the same seed places the same first
         // obstacles, so a denser field holds the sparser one.
@@ -83,7 +85,15 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
             Some(count) if count != field.count => sensor::FieldSpec { count, ..field.clone() }.generate(seed)?,
             _ => field.generate(seed)?,
         };
+        if let Some(motion) = &experiment.field_motion {
+            motions.extend(motion.motions(field, random.obstacles(), seed)?);
+        } else {
+            motions.extend(std::iter::repeat_n(sensor::Motion::Static, random.len()));
+        }
         obstacles.extend(random.obstacles().iter().cloned());
     }
-    Ok(World::new(obstacles))
+    if motions.iter().all(sensor::Motion::is_static) {
+        return Ok(World::new(obstacles));
+    }
+    Ok(World::moving(obstacles, motions)?)
 }

@@ -70,7 +70,12 @@ pub struct Episode {
 
 /// The known-map reference path of a scene for a cell: true obstacles' enclosing
 /// circles inflated by the cell's clearance.
+/// `None` when obstacles move: the clairvoyant reference for moving scenes is not
+/// built yet, so their `known_length` and `length_ratio` are empty.
 pub fn known_path(world: &World, start: Pose, goal: Pose, cell: &Cell) -> Option<Path> {
+    if !world.is_static() {
+        return None;
+    }
     let r = cell.vehicle.turn_radius;
     let circles =
         avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), cell.reference_clearance(), r);
@@ -101,7 +106,13 @@ pub fn path_deviation(log: &FlightLog, start_heading: f64, reference: &Path) -> 
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
-fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, reference: Option<&Path>) -> EpisodeRecord {
+fn record(
+    experiment: &Experiment,
+    episode: EpisodeId,
+    world: &World,
+    log: &FlightLog,
+    reference: Option<&Path>,
+) -> EpisodeRecord {
     let cell = &experiment.cells[episode.cell];
     let p = &cell.planners[episode.planner];
     let online = |x: f64| Num(if p.is_online() { x } else { f64::NAN });
@@ -131,6 +142,7 @@ fn record(experiment: &Experiment, episode: EpisodeId, log: &FlightLog, referenc
         sweep: cell.sweep.clone(),
         fitted_estimates: log.replans.iter().filter(|r| r.estimate.core_kind != planner::CoreKind::Enclosing).count()
             as u32,
+        obstacle_speed: experiment.is_moving().then(|| Num(world.max_speed())),
     }
 }
 
@@ -159,7 +171,7 @@ pub fn fly_episode<'w>(
     )
     .map_err(|e| e.to_string())?;
     let reference = known_path(world, start, goal, cell);
-    let record = record(experiment, episode, &log, reference.as_ref());
+    let record = record(experiment, episode, world, &log, reference.as_ref());
     let timing = TimingRecord {
         cell: episode.cell,
         planner: record.planner.clone(),

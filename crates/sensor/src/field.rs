@@ -6,6 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SensorError, finite, positive};
+use crate::motion::Motion;
 use crate::obstacle::Obstacle;
 use crate::world::World;
 
@@ -222,5 +223,61 @@ impl FieldSpec {
             e.center.distance(f.center) - e.radius - f.radius >= self.min_gap
                 || candidate.distance_to_obstacle(other) >= self.min_gap
         })
+    }
+}
+
+/// How a field's obstacles move (SPEC §1): each gets a speed uniform in `speed` and a
+/// heading uniform in `heading`, drawn in obstacle order from a generator of their
+/// own (the field's seed on a second stream), so that placement draws exactly what a
+/// static field draws, and a denser field of the same seed moves its first obstacles
+/// as the sparser one does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldMotion {
+    /// `(min, max)` speed, m/s.
+    pub speed: (f64, f64),
+    /// `(min, max)` heading, radians.
+    pub heading: (f64, f64),
+    /// Reflect off the field's region (else fly on for ever).
+    pub bounce: bool,
+}
+
+impl FieldMotion {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`SensorError`] naming the bad range.
+    pub fn validate(&self) -> Result<(), SensorError> {
+        for (what, (lo, hi)) in [("speed", self.speed), ("heading", self.heading)] {
+            finite(what, lo)?;
+            finite(what, hi)?;
+            if lo > hi {
+                return Err(SensorError::OutOfRange { what, range: "[min, max] with min <= max", value: lo });
+            }
+        }
+        if self.speed.0 < 0.0 {
+            return Err(SensorError::OutOfRange { what: "speed", range: "[0, ∞) m/s", value: self.speed.0 });
+        }
+        Ok(())
+    }
+
+    /// The motions of the obstacles of `world`, generated as the field of `spec` and
+    /// `seed`.
+    ///
+    /// # Errors
+    /// As [`FieldMotion::validate`].
+    pub fn motions(&self, spec: &FieldSpec, obstacles: &[Obstacle], seed: u64) -> Result<Vec<Motion>, SensorError> {
+        self.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(1);
+        let uniform = |rng: &mut ChaCha8Rng, (lo, hi): (f64, f64)| if lo < hi { rng.random_range(lo..=hi) } else { lo };
+        obstacles
+            .iter()
+            .map(|o| {
+                let speed = uniform(&mut rng, self.speed);
+                let heading = uniform(&mut rng, self.heading);
+                let velocity = speed * DVec2::new(libm::cos(heading), libm::sin(heading));
+                if self.bounce { Motion::bounce(velocity, o.aabb(), spec.region) } else { Motion::linear(velocity) }
+            })
+            .collect()
     }
 }

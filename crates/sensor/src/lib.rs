@@ -34,9 +34,9 @@ mod range;
 mod world;
 
 pub use error::SensorError;
+pub use field::{FieldMotion, FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
 pub use motion::Motion;
 pub use moving::{MOVING_TOLERANCE, swept_distance};
-pub use field::{FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
 pub use obstacle::{Footprint, Obstacle, ObstacleKind};
 pub use polygon::Polygon;
 pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig, SensorConfigError, SensorField};

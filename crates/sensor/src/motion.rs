@@ -130,15 +130,13 @@ impl Motion {
             Motion::Static => DVec2::ZERO,
             Motion::Linear { velocity } => velocity,
             Motion::Bounce { velocity, lo, hi } => {
-                let vx = fold(velocity.x, lo.x, hi.x, t).1;
-                let vy = fold(velocity.y, lo.y, hi.y, t).1;
-                // At a reflection time the fold reports the velocity before it; ask a
-                // moment later on that axis.
-                let after = |v: f64, lo: f64, hi: f64, now: f64| {
+                // The velocity on [t, next reflection): the fold's halfway there, so
+                // that at a reflection it is the one after it.
+                let axis = |v: f64, lo: f64, hi: f64| {
                     let next = next_reflection(v, lo, hi, t);
-                    if next - t <= 1e-12 * (1.0 + t.abs()) { fold(v, lo, hi, (t + next) / 2.0).1 } else { now }
+                    fold(v, lo, hi, if next.is_finite() { 0.5 * (t + next) } else { t }).1
                 };
-                DVec2::new(after(velocity.x, lo.x, hi.x, vx), after(velocity.y, lo.y, hi.y, vy))
+                DVec2::new(axis(velocity.x, lo.x, hi.x), axis(velocity.y, lo.y, hi.y))
             }
         }
     }
@@ -172,6 +170,7 @@ impl Motion {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact cases
 mod tests {
     use super::*;
 
@@ -187,8 +186,9 @@ mod tests {
     #[test]
     fn bounce_reflects_inside_the_region() {
         // A 2 m box from x = 0..2 in a region 0..10: the offset runs 0..8 and back.
-        let m = Motion::bounce(DVec2::new(2.0, 0.0), (DVec2::ZERO, DVec2::splat(2.0)), (DVec2::ZERO, DVec2::splat(10.0)))
-            .unwrap();
+        let m =
+            Motion::bounce(DVec2::new(2.0, 0.0), (DVec2::ZERO, DVec2::splat(2.0)), (DVec2::ZERO, DVec2::splat(10.0)))
+                .unwrap();
         assert!((m.offset(1.0).x - 2.0).abs() < 1e-12);
         assert!((m.offset(4.0).x - 8.0).abs() < 1e-12);
         assert!((m.offset(5.0).x - 6.0).abs() < 1e-12);
@@ -212,8 +212,12 @@ mod tests {
 
     #[test]
     fn a_box_with_no_room_stays() {
-        let m = Motion::bounce(DVec2::new(1.0, 1.0), (DVec2::ZERO, DVec2::new(10.0, 1.0)), (DVec2::ZERO, DVec2::new(10.0, 5.0)))
-            .unwrap();
+        let m = Motion::bounce(
+            DVec2::new(1.0, 1.0),
+            (DVec2::ZERO, DVec2::new(10.0, 1.0)),
+            (DVec2::ZERO, DVec2::new(10.0, 5.0)),
+        )
+        .unwrap();
         assert_eq!(m.offset(3.0).x, 0.0);
         assert!((m.offset(3.0).y - 3.0).abs() < 1e-12);
         assert_eq!(m.speed(), 1.0);

@@ -82,11 +82,10 @@ impl SensorConfig {
         }
         finite("range-rate noise", self.range_rate_noise).map_err(at(SensorField::RangeRateNoise))?;
         if self.range_rate_noise < 0.0 {
-            let error = SensorError::OutOfRange {
-                what: "range-rate noise",
-                range: "[0, ∞) m/s",
-                value: self.range_rate_noise,
-            };
+            let error =
+                SensorError::OutOfRange {
+                    what: "range-rate noise", range: "[0, ∞) m/s", value: self.range_rate_noise
+                };
             return Err(at(SensorField::RangeRateNoise)(error));
         }
         if !(0.0..1.0).contains(&self.dropout) {

@@ -205,9 +205,9 @@ impl World {
 
     /// The obstacle containing `p` at time `t`, if any.
     pub fn containing_at(&self, t: f64, p: DVec2) -> Option<ObstacleId> {
-        self.nearest_within(p, p, 0.0, |o| o.distance_to_point(p)).map(|(id, _)| id).or_else(|| {
-            self.movers().find(|&id| self.obstacle(id).contains(p - self.motion(id).offset(t)))
-        })
+        self.nearest_within(p, p, 0.0, |o| o.distance_to_point(p))
+            .map(|(id, _)| id)
+            .or_else(|| self.movers().find(|&id| self.obstacle(id).contains(p - self.motion(id).offset(t))))
     }
 
     /// The nearest obstacle to `p` and the signed distance to its boundary (negative

@@ -1,7 +1,8 @@
 //! No panics: 10,000 seeded random episodes over random fields and parameters,
 //! extreme ones included (turning radius near zero, huge fields, obstacles touching
-//! each other, start and goal inside keep-outs or obstacles), with no NaN in any metric
-//! and the time limit always ending the run.
+//! each other, start and goal inside keep-outs or obstacles, obstacles moving up to
+//! three times the vehicle's speed), with no NaN in any metric and the time limit
+//! always ending the run.
 
 use geometry::{Circle, DVec2, Pose};
 use planner::{
@@ -9,7 +10,7 @@ use planner::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sensor::{FieldSpec, SensorConfig, ShapeMix, World};
+use sensor::{FieldMotion, FieldSpec, SensorConfig, ShapeMix, World};
 
 fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     (rng.random_range(lo.ln()..hi.ln())).exp()
@@ -86,6 +87,23 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         // The default (ten times the straight-line time), capped to keep the test short.
         max_time: Some((10.0 * straight).min(3000.0 / sensor_rate)),
         stepping: Default::default(),
+    };
+    // Moving fields (SPEC §1): a third of the episodes, from still to three times the
+    // vehicle's speed, linear or bouncing off the region, some with range rates; and
+    // now and then the direct planner.
+    let (world, config) = if rng.random_bool(0.3) {
+        let motion = FieldMotion {
+            speed: (0.0, 3.0 * speed * rng.random::<f64>()),
+            heading: (0.0, std::f64::consts::TAU),
+            bounce: rng.random_bool(0.5),
+        };
+        let motions = motion.motions(&spec, world.obstacles(), rng.random()).unwrap();
+        let world = World::moving(world.obstacles().to_vec(), motions).unwrap();
+        let sensor = SensorConfig { range_rate: rng.random_bool(0.5), range_rate_noise: rng.random(), ..config.sensor };
+        let planner = if rng.random_bool(0.2) { PlannerChoice::Direct } else { config.planner };
+        (world, FlightConfig { sensor, planner, ..config })
+    } else {
+        (world, config)
     };
     (world, start, goal, config)
 }

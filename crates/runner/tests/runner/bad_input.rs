@@ -20,6 +20,9 @@ radius = 4.0
 /// Two planners, the second with a bad `fit`: the error must point at the second.
 const TWO_PLANNERS: &str = "[[planners]]\nname = \"a\"\nfit = \"none\"\n\n[[planners]]\nname = \"b\"\nfit = \"magic\"";
 
+/// A small random field, keys may follow.
+const FIELD: &str = "[scene.field]\ncount = 3\nregion = [[10.0, -20.0], [50.0, 20.0]]\nsize = [1.0, 2.0]\n";
+
 /// (name, file text, what the message must contain, whether it must give a line).
 fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
     let with = |extra: &str| format!("{BASE}\n{extra}\n");
@@ -137,14 +140,39 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "above the limit of 100000",
             true,
         ),
+        ("non-finite velocity", with("velocity = [nan, 0.0]"), "scene.obstacles[0].velocity", true),
+        ("unknown motion", with("velocity = [1.0, 0.0]\nmotion = \"wobble\""), "unknown motion \"wobble\"", true),
+        ("bounce without a region", with("velocity = [1.0, 0.0]\nmotion = \"bounce\""), "needs region", true),
+        ("motion without a velocity", with("motion = \"linear\""), "needs a velocity", true),
+        ("negative field speed", with(&format!("{FIELD}speed = [-1.0, 2.0]")), "scene.field.speed", true),
+        ("reversed field speed", with(&format!("{FIELD}speed = [3.0, 1.0]")), "min must not exceed max", true),
+        ("field heading without speed", with(&format!("{FIELD}heading = [0.0, 1.0]")), "needs speed", true),
+        ("unknown field motion", with(&format!("{FIELD}speed = [1.0, 2.0]\nmotion = \"zigzag\"")), "zigzag", true),
+        (
+            "known planner on a moving scene",
+            with("velocity = [1.0, 0.0]\n\n[[planners]]\nkind = \"known\""),
+            "moving obstacles",
+            true,
+        ),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ]
 }
 
 /// The line of the value a case breaks, for the cases whose bad value is a marked
-/// one: `magic`, `magik`, `turn_radiu`, `flown_lenght`.
+/// one: `magic`, `magik`, `turn_radiu`, `flown_lenght`, the motion keys' bad values.
 fn offending_line(text: &str) -> Option<usize> {
-    let markers = ["\"magic\"", "\"magik\"", "turn_radiu ", "\"turn_radiu\"", "\"flown_lenght\""];
+    let markers = [
+        "\"magic\"",
+        "\"magik\"",
+        "turn_radiu ",
+        "\"turn_radiu\"",
+        "\"flown_lenght\"",
+        "\"wobble\"",
+        "\"zigzag\"",
+        "[nan, 0.0]",
+        "[-1.0, 2.0]",
+        "[3.0, 1.0]",
+    ];
     text.lines().position(|l| markers.iter().any(|m| l.contains(m))).map(|i| i + 1)
 }
 

@@ -3,5 +3,6 @@
 mod bad_input;
 mod cli;
 mod interrupt;
+mod moving;
 mod replay;
 mod shard;

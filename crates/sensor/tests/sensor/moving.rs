@@ -111,8 +111,9 @@ fn queries_at_a_time_equal_the_world_rebuilt_then() {
         let world = World::moving(base.obstacles().to_vec(), motions).unwrap();
         for _ in 0..50 {
             let t = rng.random_range(0.0..30.0);
-            let snapshot =
-                World::new((0..world.len()).map(|i| world.obstacle_at(sensor::ObstacleId(i as u32), t).unwrap()).collect());
+            let snapshot = World::new(
+                (0..world.len()).map(|i| world.obstacle_at(sensor::ObstacleId(i as u32), t).unwrap()).collect(),
+            );
             let origin = DVec2::new(rng.random_range(-10.0..110.0), rng.random_range(-10.0..110.0));
             let dir = direction(rng.random_range(0.0..6.3));
             let a = world.cast_ray_at(t, origin, dir, 60.0);
