@@ -82,33 +82,43 @@ fn episode(c: &mut Criterion) {
     });
 }
 
-/// One episode of the paper's planner on a 20-obstacle field, the obstacles static
-/// (under both steppings) and the same obstacles moving at 0.5-1.5 m/s, bouncing in
-/// the corridor (with moving obstacles every tick is sensed and checked).
+/// One episode on a 20-obstacle field, the obstacles static and the same obstacles
+/// moving at 0.5-1.5 m/s, bouncing in the corridor (with moving obstacles every tick
+/// is sensed and checked): the paper's planner (static under both steppings), and the
+/// direct planner (no sensing: the cost of the swept checks alone; its flight ends at
+/// the first contact).
 fn moving_episode(c: &mut Criterion) {
     let (world, start, goal) = field(20, ShapeMix::EVEN, 5);
     let spec = FieldSpec { count: 20, ..field_spec(goal.position.x, start, goal) };
     let motion = FieldMotion { speed: (0.5, 1.5), heading: (0.0, std::f64::consts::TAU), bounce: true };
     let motions = motion.motions(&spec, world.obstacles(), 9).expect("motions");
     let moving = World::moving(world.obstacles().to_vec(), motions).expect("a moving world");
-    let config = |stepping| FlightConfig {
+    let config = |planner, stepping| FlightConfig {
         vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
         sensor: SensorConfig::forward(30.0),
         sensor_rate: 20.0,
-        planner: PlannerChoice::Online(OnlineConfig::default()),
+        planner,
         max_time: None,
         stepping,
     };
+    let online = PlannerChoice::Online(OnlineConfig::default());
+    let direct = PlannerChoice::Direct;
     let mut group = c.benchmark_group("episode_20_obstacles");
-    for (name, w, stepping) in [
-        ("static_events", &world, Stepping::Events),
-        ("static_ticks", &world, Stepping::Ticks),
-        ("moving", &moving, Stepping::Events),
+    for (name, w, planner, stepping) in [
+        ("online_static_events", &world, online, Stepping::Events),
+        ("online_static_ticks", &world, online, Stepping::Ticks),
+        ("online_moving", &moving, online, Stepping::Events),
+        ("direct_static_ticks", &world, direct, Stepping::Ticks),
+        ("direct_moving", &moving, direct, Stepping::Events),
     ] {
+        // Episodes differ in length (the direct flight ends at its first contact):
+        // print their ticks, so that costs can be compared per tick.
+        let log = fly(w, start, goal, config(planner, stepping), &mut ChaCha8Rng::seed_from_u64(1)).expect("flies");
+        eprintln!("{name}: {:?} after {:.0} ticks", log.outcome, log.metrics.flight_time * 20.0);
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut rng = ChaCha8Rng::seed_from_u64(1);
-                fly(w, start, goal, config(stepping), &mut rng).map(|l| l.metrics.flown_length)
+                fly(w, start, goal, config(planner, stepping), &mut rng).map(|l| l.metrics.flown_length)
             })
         });
     }

@@ -113,6 +113,15 @@ impl Motion {
         }
     }
 
+    /// The largest speed of each velocity component, m/s: no offset component changes
+    /// faster.
+    pub fn max_component_speed(&self) -> DVec2 {
+        match *self {
+            Motion::Static => DVec2::ZERO,
+            Motion::Linear { velocity } | Motion::Bounce { velocity, .. } => velocity.abs(),
+        }
+    }
+
     /// The offset from the built position at time `t`, metres.
     pub fn offset(&self, t: f64) -> DVec2 {
         match *self {

@@ -308,14 +308,11 @@ impl World {
             let bound = best.map_or(limit, |(_, b)| b.min(limit));
             let motion = self.motion(id);
             let o = self.obstacle(id);
-            // The box the obstacle sweeps over the flight: its offsets are piecewise
-            // linear, so their extremes are at the pieces' ends.
-            let (mut off_lo, mut off_hi) = (motion.offset(t0), motion.offset(t0));
-            motion.pieces(t0, t1, |_, b, _| {
-                let q = motion.offset(b);
-                off_lo = off_lo.min(q);
-                off_hi = off_hi.max(q);
-            });
+            // A box holding the obstacle over the flight: each offset component moves
+            // at most its speed times the time (a bounce only flips its sign).
+            let offset = motion.offset(t0);
+            let reach = motion.max_component_speed() * (t1 - t0);
+            let (off_lo, off_hi) = (offset - reach, offset + reach);
             let (olo, ohi) = o.aabb();
             let gap = ((olo + off_lo) - hi).max(lo - (ohi + off_hi)).max(DVec2::ZERO).length();
             if gap >= bound {
