@@ -155,7 +155,9 @@ fn contact(r: &Replay, experiment: &Experiment) -> Option<DVec2> {
     for i in 0..=CONTACT_SAMPLES {
         let s = from + (path.length() - from) * i as f64 / CONTACT_SAMPLES as f64;
         let Some(p) = path.pose_at(s).map(|p| p.position) else { continue };
-        let d = r.world.clearance(p).map_or(f64::INFINITY, |(_, c)| c);
+        // At constant speed the vehicle is `s` metres along at `s / v` seconds: where
+        // moving obstacles then are.
+        let d = r.world.clearance_at(s / cell.vehicle.speed, p).map_or(f64::INFINITY, |(_, c)| c);
         if d < body {
             return Some(p);
         }

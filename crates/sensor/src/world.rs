@@ -93,15 +93,11 @@ fn box_gap(node: &BvhNode, lo: DVec2, hi: DVec2) -> f64 {
 /// ignore the NaN of `0 * inf` on a box face.
 #[inline]
 fn slab_entry(node: &BvhNode, origin: DVec2, inv: DVec2) -> f64 {
-    let t1 = (node.mins() - origin) * inv;
-    let t2 = (node.maxs() - origin) * inv;
-    let enter = t1.min(t2).max_element().max(0.0);
-    let leave = t1.max(t2).min_element();
-    if enter <= leave { enter } else { f64::INFINITY }
+    box_entry(node.mins(), node.maxs(), origin, inv)
 }
 
-/// Where the ray `origin + t d` (`inv` = 1/d) enters the box `(lo, hi)` (as
-/// [`slab_entry`]).
+/// Where the ray `origin + t d` (`inv` = 1/d) enters the box `(lo, hi)`, as
+/// [`slab_entry`] for a node.
 #[inline]
 fn box_entry(lo: DVec2, hi: DVec2, origin: DVec2, inv: DVec2) -> f64 {
     let t1 = (lo - origin) * inv;
