@@ -442,11 +442,30 @@ pub struct SensorFile {
     pub noise: f64,
     /// Dropout probability.
     pub dropout: f64,
+    /// Each hit also reports the obstacle's velocity along the ray (Doppler).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub range_rate: bool,
+    /// Range-rate noise standard deviation, m/s.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub range_rate_noise: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for SensorFile {
     fn default() -> Self {
-        SensorFile { range: 30.0, rate: 20.0, rays: 1, field_of_view: 0.0, noise: 0.0, dropout: 0.0 }
+        SensorFile {
+            range: 30.0,
+            rate: 20.0,
+            rays: 1,
+            field_of_view: 0.0,
+            noise: 0.0,
+            dropout: 0.0,
+            range_rate: false,
+            range_rate_noise: 0.0,
+        }
     }
 }
 
@@ -1164,6 +1183,16 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
     if file.planners.is_empty() {
         return Err(fail("planners", "at least one planner is needed".into()));
     }
+    if file.sensor.range_rate {
+        // No planner reads range rates yet (the predictive planner of SPEC §3.5 will):
+        // a sensor option that changes nothing is refused rather than ignored.
+        return Err(fail(
+            "sensor.range_rate",
+            "no planner of this experiment reads range rates (none does yet: the predictive planner, \
+             online with prediction = \"constant_velocity\", is not built)"
+                .into(),
+        ));
+    }
     let mut names = std::collections::HashSet::new();
     for (i, p) in file.planners.iter().enumerate() {
         let name = planner_name(p);
@@ -1348,7 +1377,8 @@ fn base_cell(file: &ExperimentFile) -> Cell {
             field_of_view: s.field_of_view,
             noise_std: s.noise,
             dropout: s.dropout,
-            ..SensorConfig::forward(s.range)
+            range_rate: s.range_rate,
+            range_rate_noise: s.range_rate_noise,
         },
         sensor_rate: s.rate,
         max_time: file.max_time,

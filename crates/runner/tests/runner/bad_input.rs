@@ -154,6 +154,8 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "moving obstacles",
             true,
         ),
+        ("range rate no planner reads", with("[sensor]\nrange_rate = true"), "sensor.range_rate", true),
+        ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ]
 }
