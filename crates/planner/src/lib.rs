@@ -26,6 +26,7 @@ mod names;
 mod occupancy;
 mod online;
 mod planners;
+pub mod predict;
 mod tangent_graph;
 
 pub use bug::{BugConfig, BugPlanner};
@@ -43,7 +44,10 @@ pub use hybrid_astar::{HybridAStar, HybridConfig};
 pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
 pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
-pub use online::{GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, ReplanEvent};
+pub use online::{
+    GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction,
+    RIDGE, ReplanEvent, STILL,
+};
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 
 /// serde, for the `impl_named!` macro (the `serde` feature).

@@ -9,6 +9,7 @@ use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive}
 use crate::estimator::{Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
 use crate::interface::Decision;
 use crate::names::Named;
+use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
 use crate::tangent_graph::TangentGraph;
 
 /// How far outside an avoidance circle the vehicle is put when its inflation
@@ -47,6 +48,44 @@ impl Named for Memory {
 
 crate::impl_named!(Memory);
 
+/// Whether the online planner predicts where obstacles will be (SPEC §3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Prediction {
+    /// Obstacles are static (the paper).
+    #[default]
+    None,
+    /// Each track's obstacle moves at a constant velocity, estimated by least squares
+    /// from the range rates of its detections ([`crate::predict`] plans around it).
+    ConstantVelocity,
+}
+
+impl Named for Prediction {
+    const WHAT: &'static str = "prediction";
+    const ALL: &'static [Prediction] = &[Prediction::None, Prediction::ConstantVelocity];
+
+    /// The TOML name: `none` or `constant_velocity`.
+    fn name(self) -> &'static str {
+        match self {
+            Prediction::None => "none",
+            Prediction::ConstantVelocity => "constant_velocity",
+        }
+    }
+}
+
+crate::impl_named!(Prediction);
+
+/// A velocity estimate below this speed counts as static, m/s.
+pub const STILL: f64 = 0.05;
+
+/// The ridge weight of the range-rate least squares, per detection: a velocity
+/// component no ray has measured is taken as zero rather than guessed.
+pub const RIDGE: f64 = 1e-3;
+
+/// The predicted estimate is made from at most this many of the track's latest
+/// detections (older ones are moved back by the velocity estimate, whose error grows
+/// with their age; and a fan's track would make every replan cost its length).
+pub const PREDICTION_WINDOW: usize = 256;
+
 /// The online planner's parameters. Defaults are SPEC §3.3's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnlineConfig {
@@ -63,6 +102,8 @@ pub struct OnlineConfig {
     /// Detections farther than this from every point of the active track start a new
     /// track, metres (`None`: off, as in the paper).
     pub track_gate: Option<f64>,
+    /// Whether obstacles are predicted to move (`None`: the paper).
+    pub prediction: Prediction,
 }
 
 impl Default for OnlineConfig {
@@ -74,6 +115,7 @@ impl Default for OnlineConfig {
             clearance: 2.0,
             memory: Memory::Current,
             track_gate: None,
+            prediction: Prediction::None,
         }
     }
 }
@@ -112,6 +154,12 @@ pub struct ObstacleTrack {
     pub estimates: u32,
     /// A serial number, from 0, counting tracks in the episode.
     pub id: u32,
+    /// With prediction: when each point was detected, seconds.
+    pub times: Vec<f64>,
+    /// With prediction: the sums of the range-rate least squares over the detections
+    /// that had a range rate: `Σ d_x², Σ d_x d_y, Σ d_y², Σ d_x rr, Σ d_y rr` and
+    /// how many (kept up to date detection by detection).
+    pub rate_sums: ([f64; 5], usize),
 }
 
 /// Why the planner plans.
@@ -160,6 +208,18 @@ pub struct OnlinePlanner {
     infeasible: u32,
     detections: u32,
     events: Vec<ReplanEvent>,
+    /// With prediction: the velocity of each circle of `planned` and when it was
+    /// planned (a detection is inside a moving circle where it is now).
+    planned_velocity: Vec<DVec2>,
+    planned_at: f64,
+    /// With prediction: the current estimate's velocity.
+    velocity: DVec2,
+    /// Scratch for the predictive search.
+    scratch: Vec<Circle>,
+    /// Scratch for the predicted estimate's points.
+    moved: TrackPoints,
+    /// The vehicle's speed, m/s (the predictive search times the passes by it).
+    speed: f64,
 }
 
 impl OnlinePlanner {
@@ -182,7 +242,27 @@ impl OnlinePlanner {
             infeasible: 0,
             detections: 0,
             events: Vec::new(),
+            planned_velocity: Vec::new(),
+            planned_at: 0.0,
+            velocity: DVec2::ZERO,
+            scratch: Vec::new(),
+            moved: TrackPoints::new(),
+            speed: 1.0,
         }
+    }
+
+    /// The vehicle's speed, m/s, which the predictive search needs (the built-in
+    /// planner choice sets it; 1 m/s until set).
+    #[must_use]
+    pub fn with_speed(mut self, speed: f64) -> OnlinePlanner {
+        self.speed = speed;
+        self
+    }
+
+    /// The velocity estimate of the current estimate's obstacle (zero without
+    /// prediction), m/s.
+    pub fn velocity(&self) -> DVec2 {
+        self.velocity
     }
 
     /// The minimum turning radius it plans for, metres.
@@ -245,12 +325,24 @@ impl OnlinePlanner {
         hits: impl IntoIterator<Item = (DVec2, f64)>,
         last_turn: Option<Turn>,
     ) -> Decision {
+        self.tick_with_rates(now, pose, hits.into_iter().map(|(p, d)| (p, d, None)), last_turn)
+    }
+
+    /// [`OnlinePlanner::tick`] with each hit's ray direction and range rate, if the
+    /// sensor reports one (read only with [`Prediction::ConstantVelocity`]).
+    pub fn tick_with_rates(
+        &mut self,
+        now: f64,
+        pose: Pose,
+        hits: impl IntoIterator<Item = (DVec2, f64, Option<(DVec2, f64)>)>,
+        last_turn: Option<Turn>,
+    ) -> Decision {
         let mut outside = false;
         let safe = self.config.safe_distance;
-        for (p, _) in hits.into_iter().filter(|(_, d)| *d <= safe) {
+        for (p, _, rate) in hits.into_iter().filter(|(_, d, _)| *d <= safe) {
             self.detections += 1;
-            self.associate(now, p);
-            outside |= !self.avoided(p);
+            self.associate(now, p, rate);
+            outside |= !self.avoided(p, now);
         }
         if outside {
             self.track.estimates += 1;
@@ -264,17 +356,21 @@ impl OnlinePlanner {
         Decision::Keep
     }
 
-    fn associate(&mut self, now: f64, p: DVec2) {
+    fn associate(&mut self, now: f64, p: DVec2, rate: Option<(DVec2, f64)>) {
         let active = !self.track.points.is_empty() && now - self.track.last_detection <= self.config.track_timeout;
         let gated = self.config.track_gate.is_some_and(|g| self.track.points.iter().all(|q| q.distance(p) > g));
         if !active || gated {
-            if let (Memory::All, Some((e, _))) = (self.config.memory, self.current)
+            // A moving estimate is not remembered: where it was is no obstacle.
+            let still = self.velocity == DVec2::ZERO;
+            if let (Memory::All, Some((e, _)), true) = (self.config.memory, self.current, still)
                 && !self.remembered.contains(&e)
             {
                 self.remembered.push(e);
             }
             self.track.points.clear();
             self.track.shape.clear();
+            self.track.times.clear();
+            self.track.rate_sums = ([0.0; 5], 0);
             self.track.estimates = 0;
             self.track.id = self.tracks_started;
             self.tracks_started += 1;
@@ -282,6 +378,31 @@ impl OnlinePlanner {
         self.track.points.push(p);
         self.track.shape.push(p);
         self.track.last_detection = now;
+        if self.config.prediction == Prediction::ConstantVelocity {
+            self.track.times.push(now);
+            if let Some((d, rr)) = rate {
+                let (sums, n) = &mut self.track.rate_sums;
+                for (sum, term) in sums.iter_mut().zip([d.x * d.x, d.x * d.y, d.y * d.y, d.x * rr, d.y * rr]) {
+                    *sum += term;
+                }
+                *n += 1;
+            }
+        }
+    }
+
+    /// The track's velocity by ridge least squares on its range rates: minimises
+    /// `Σ (u·d_i − rr_i)² + RIDGE n |u|²`; zero with no range rate or below
+    /// [`STILL`].
+    fn track_velocity(&self) -> DVec2 {
+        let ([xx, xy, yy, bx, by], n) = self.track.rate_sums;
+        if n == 0 {
+            return DVec2::ZERO;
+        }
+        let lambda = RIDGE * n as f64;
+        let (a, b, c) = (xx + lambda, xy, yy + lambda);
+        let det = a * c - b * b;
+        let u = DVec2::new(c * bx - b * by, a * by - b * bx) / det;
+        if u.is_finite() && u.length() >= STILL { u } else { DVec2::ZERO }
     }
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with
@@ -290,21 +411,40 @@ impl OnlinePlanner {
     /// "Avoidance circle" is the one the last plan used: shrunk if the vehicle was
     /// inside the full inflation then (the path only keeps out of the shrunk one), the
     /// full one if the vehicle was inside the estimate and no plan existed.
-    fn avoided(&self, p: DVec2) -> bool {
-        self.planned.iter().any(|c| c.center.distance(p) <= c.radius)
+    fn avoided(&self, p: DVec2, now: f64) -> bool {
+        let moved = |i: usize| self.planned_velocity.get(i).map_or(DVec2::ZERO, |u| *u * (now - self.planned_at));
+        self.planned.iter().enumerate().any(|(i, c)| (c.center + moved(i)).distance(p) <= c.radius)
     }
 
     /// The current track's estimate for a vehicle at `pose`, with the goal guard.
     fn make_estimate(&self, pose: Pose) -> Estimate {
+        self.estimate_from(&self.track.shape, pose)
+    }
+
+    fn estimate_from(&self, points: &TrackPoints, pose: Pose) -> Estimate {
         let c = &self.config;
-        let sighting = Sighting {
-            points: &self.track.shape,
-            k: self.track.estimates,
-            position: pose.position,
-            heading: pose.direction(),
-        };
+        let sighting = Sighting { points, k: self.track.estimates, position: pose.position, heading: pose.direction() };
         let e = estimate(&c.estimator, &sighting, self.turn_radius, c.clearance);
         self.goal_guard(e, &sighting)
+    }
+
+    /// With prediction: the velocity of the track and its estimate from its last
+    /// [`PREDICTION_WINDOW`] points moved to where they are `now` at that velocity.
+    fn predicted_estimate(&mut self, now: f64, pose: Pose) -> (Estimate, DVec2) {
+        let u = self.track_velocity();
+        if u == DVec2::ZERO {
+            return (self.make_estimate(pose), u);
+        }
+        let mut moved = std::mem::take(&mut self.moved);
+        moved.clear();
+        let n = self.track.points.len();
+        let from = n.saturating_sub(PREDICTION_WINDOW);
+        for (p, t) in self.track.points[from..].iter().zip(&self.track.times[from..]) {
+            moved.push(*p + u * (now - t));
+        }
+        let e = self.estimate_from(&moved, pose);
+        self.moved = moved;
+        (e, u)
     }
 
     /// If both goal turning circles overlap the avoidance circle, pull the radius back
@@ -356,13 +496,28 @@ impl OnlinePlanner {
         // A retry re-makes the estimate of the same track and k for the new pose; if a
         // new track has started but made no estimate yet, the estimate being turned
         // away from stays as it is.
+        let predicting = self.config.prediction == Prediction::ConstantVelocity;
         let (e, track) = match self.current {
-            Some(current) if why == Plan::Retry && self.track.estimates == 0 => current,
+            Some(current) if why == Plan::Retry && self.track.estimates == 0 => {
+                // The estimate being turned away from, moved to where it is now.
+                let (mut e, t) = current;
+                if predicting {
+                    e.circle.center += self.velocity * (now - self.planned_at);
+                }
+                (e, t)
+            }
+            _ if predicting => {
+                let (e, u) = self.predicted_estimate(now, pose);
+                self.velocity = u;
+                (e, self.track.id)
+            }
             _ => (self.make_estimate(pose), self.track.id),
         };
         self.current = Some((e, track));
         self.avoid.clear();
         self.planned.clear();
+        self.planned_velocity.clear();
+        self.planned_at = now;
         let mut inside = false;
         let estimates = std::iter::once(&e).chain(match self.config.memory {
             Memory::All => self.remembered.as_slice(),
@@ -380,7 +535,28 @@ impl OnlinePlanner {
                 }
             }
         }
-        let plan = if inside { None } else { self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok() };
+        let moving = predicting && self.velocity != DVec2::ZERO;
+        let plan = if inside {
+            None
+        } else if moving {
+            // The current estimate moves (it is `avoid[0]` and `planned[0]`); the
+            // remembered ones stay.
+            self.planned_velocity.push(self.velocity);
+            let mover = MovingCircle { circle: e.circle, velocity: self.velocity };
+            let kinematics = Kinematics { speed: self.speed, turn_radius: self.turn_radius };
+            let effort = if why == Plan::New { Effort::FULL } else { Effort::RETRY };
+            plan_moving(
+                &mut self.graph,
+                (pose, self.goal),
+                (kinematics, effort),
+                &self.avoid[1..],
+                &[mover],
+                self.config.clearance,
+                &mut self.scratch,
+            )
+        } else {
+            self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok()
+        };
         if why == Plan::New {
             if plan.is_none() {
                 self.infeasible += 1;

@@ -70,7 +70,10 @@ impl PlannerChoice {
     ) -> Box<dyn Planner + 'w> {
         let r = vehicle.turn_radius;
         match *self {
-            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, r, goal)),
+            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, r, goal).with_speed(vehicle.speed)),
+            PlannerChoice::Known { clearance } if !world.is_static() => {
+                Box::new(KnownPlanner::moving(world, clearance, vehicle, (start, goal)))
+            }
             PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, r)),
             PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor)),
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
@@ -162,6 +165,8 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
 enum KnownMap {
     /// The tangent graph over the obstacles' avoidance circles.
     Circles(Vec<geometry::Circle>),
+    /// A moving scene's clairvoyant plan, made when the planner is built.
+    Moving(Option<geometry::Path>),
     /// Hybrid A* on the rasterised true map.
     Grid(Box<OccupancyGrid>, HybridConfig),
 }
@@ -185,6 +190,15 @@ impl KnownPlanner {
         KnownPlanner { map: KnownMap::Circles(circles), turn_radius, found: true }
     }
 
+    /// For a moving scene: the clairvoyant plan of [`crate::predict::clairvoyant_plan`]
+    /// from `start` to `goal` at `speed`, given the true shapes and velocities at
+    /// time 0 (a reference, not a proven optimum).
+    pub fn moving(world: &World, clearance: f64, vehicle: &Vehicle, (start, goal): (Pose, Pose)) -> KnownPlanner {
+        let kinematics = crate::predict::Kinematics { speed: vehicle.speed, turn_radius: vehicle.turn_radius };
+        let path = crate::predict::clairvoyant_plan(world, (start, goal), kinematics, clearance);
+        KnownPlanner { map: KnownMap::Moving(path), turn_radius: vehicle.turn_radius, found: true }
+    }
+
     /// Hybrid A* on `world` rasterised at the config's resolution and inflated by its
     /// clearance, over a grid covering start, goal and every obstacle.
     pub fn on_grid(world: &World, config: GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> KnownPlanner {
@@ -198,6 +212,7 @@ impl Planner for KnownPlanner {
         let r = self.turn_radius;
         let path = match &self.map {
             KnownMap::Circles(circles) => TangentGraph::new().plan(start, goal, r, circles).ok(),
+            KnownMap::Moving(path) => path.clone(),
             KnownMap::Grid(grid, search) => HybridAStar::new().plan(grid, start, goal, r, 0.0, search),
         };
         self.found = path.is_some();
@@ -259,8 +274,9 @@ impl Planner for OnlinePlanner {
     }
 
     fn tick(&mut self, o: &Observation<'_>) -> Decision {
-        let hits = o.hits.iter().map(|r| (r.hit.point, r.hit.distance));
-        OnlinePlanner::tick(self, o.time, o.pose, hits, o.turn_flown)
+        let rate = |r: &sensor::Reading| r.range_rate.map(|rr| (geometry::direction(o.pose.heading + r.bearing), rr));
+        let hits = o.hits.iter().map(|r| (r.hit.point, r.hit.distance, rate(r)));
+        OnlinePlanner::tick_with_rates(self, o.time, o.pose, hits, o.turn_flown)
     }
 
     fn counters(&self) -> Counters {

@@ -134,6 +134,7 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
         x_label: "flown / shorter of the reference lengths".into(),
         y_label: "fraction of successful episodes at or below".into(),
         y_max: Some(1.0),
+        legend: None,
     };
     crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions, 2.0)?;
     crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)

@@ -14,7 +14,9 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use geometry::{Circle, DVec2, Pose};
-use planner::{ConfigField, EstimatorConfig, Fit, FlightConfig, Memory, Named, OnlineConfig, PlannerChoice, Vehicle};
+use planner::{
+    ConfigField, EstimatorConfig, Fit, FlightConfig, Memory, Named, OnlineConfig, PlannerChoice, Prediction, Vehicle,
+};
 use sensor::{FieldMotion, FieldSpec, Motion, Obstacle, SensorConfig, SensorField, ShapeMix};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
@@ -211,6 +213,10 @@ pub enum ObstacleFile {
         /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
     },
     /// A rotated rectangle.
     Rectangle {
@@ -233,6 +239,10 @@ pub enum ObstacleFile {
         /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
     },
     /// A convex polygon.
     ConvexPolygon {
@@ -248,6 +258,10 @@ pub enum ObstacleFile {
         /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
     },
     /// A simple polygon.
     Polygon {
@@ -263,6 +277,10 @@ pub enum ObstacleFile {
         /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
     },
     /// An L shape.
     LShape(ArmsFile),
@@ -294,6 +312,9 @@ pub struct ArmsFile {
     /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub region: Option<[[f64; 2]; 2]>,
+    /// The time, seconds, at which the obstacle is where the file puts it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
 }
 
 /// How a moving obstacle moves.
@@ -307,17 +328,19 @@ pub enum MotionKind {
 }
 
 /// An obstacle's motion keys as written: velocity, motion, region.
-type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>);
+type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>, Option<f64>);
 
 impl ObstacleFile {
     /// Its motion keys.
     fn motion_keys(&self) -> MotionKeys<'_> {
         match self {
-            ObstacleFile::Circle { velocity, motion, region, .. }
-            | ObstacleFile::Rectangle { velocity, motion, region, .. }
-            | ObstacleFile::ConvexPolygon { velocity, motion, region, .. }
-            | ObstacleFile::Polygon { velocity, motion, region, .. } => (*velocity, motion.as_deref(), *region),
-            ObstacleFile::LShape(a) | ObstacleFile::UShape(a) => (a.velocity, a.motion.as_deref(), a.region),
+            ObstacleFile::Circle { velocity, motion, region, at, .. }
+            | ObstacleFile::Rectangle { velocity, motion, region, at, .. }
+            | ObstacleFile::ConvexPolygon { velocity, motion, region, at, .. }
+            | ObstacleFile::Polygon { velocity, motion, region, at, .. } => {
+                (*velocity, motion.as_deref(), *region, *at)
+            }
+            ObstacleFile::LShape(a) | ObstacleFile::UShape(a) => (a.velocity, a.motion.as_deref(), a.region, a.at),
         }
     }
 }
@@ -557,6 +580,13 @@ pub struct PlannerFile {
     /// This planner's fan width, radians, in place of `sensor.field_of_view`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field_of_view: Option<f64>,
+    /// `online`: `none` (the paper) or `constant_velocity` (SPEC §3.5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prediction: Option<Prediction>,
+    /// Whether this planner's sensor reports range rates, in place of
+    /// `sensor.range_rate`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_rate: Option<bool>,
 }
 
 impl Default for PlannerFile {
@@ -581,6 +611,8 @@ impl Default for PlannerFile {
             node_limit: None,
             rays: None,
             field_of_view: None,
+            prediction: None,
+            range_rate: None,
         }
     }
 }
@@ -695,6 +727,27 @@ pub struct PlotFile {
     /// Only cells whose swept keys have these values, e.g. `{ growth = 1.5 }`.
     #[serde(default)]
     pub fix: BTreeMap<SweepKey, f64>,
+    /// For `trend`: where the legend goes (default: the emptiest corner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub legend: Option<LegendPlace>,
+}
+
+/// Where a trend plot's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegendPlace {
+    /// Top left.
+    UpperLeft,
+    /// Top right.
+    UpperRight,
+    /// Halfway up, left.
+    MiddleLeft,
+    /// Halfway up, right.
+    MiddleRight,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
 }
 
 /// What a figure is.
@@ -724,6 +777,10 @@ pub struct Cell {
     pub max_time: Option<f64>,
     /// The random field's obstacle count, if the cell sets it.
     pub field_count: Option<usize>,
+    /// Every moving obstacle's speed, m/s, if the cell sets it.
+    pub obstacle_speed: Option<f64>,
+    /// Every moving scene obstacle's heading, radians, if the cell sets it.
+    pub obstacle_heading: Option<f64>,
     /// Each planner's resolved configuration.
     pub planners: Vec<ResolvedPlanner>,
 }
@@ -746,6 +803,8 @@ pub struct ResolvedPlanner {
     pub grid: (f64, usize),
     /// The planner's own sensor rays and fan width, if it overrides the sensor's.
     pub fan: (Option<u32>, Option<f64>),
+    /// Whether its sensor reports range rates, if it overrides the sensor's.
+    pub range_rate: Option<bool>,
 }
 
 impl ResolvedPlanner {
@@ -790,6 +849,7 @@ impl Cell {
         let sensor = SensorConfig {
             rays: planner.fan.0.unwrap_or(self.sensor.rays),
             field_of_view: planner.fan.1.unwrap_or(self.sensor.field_of_view),
+            range_rate: planner.range_rate.unwrap_or(self.sensor.range_rate),
             ..self.sensor
         };
         FlightConfig {
@@ -827,6 +887,8 @@ pub struct PlotSpec {
     pub planners: Vec<usize>,
     /// What it draws.
     pub kind: PlotSpecKind,
+    /// Where a trend's legend goes (`None`: the emptiest corner).
+    pub legend: Option<LegendPlace>,
 }
 
 /// What a figure draws.
@@ -880,33 +942,66 @@ pub struct Experiment {
     pub stepping: planner::Stepping,
 }
 
-/// How a fixed obstacle moves: its velocity and, for a bounce, the region it stays in.
+/// How a fixed obstacle moves: its velocity, for a bounce the region it stays in, and
+/// the time at which it is where the file puts it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MotionSpec {
     /// m/s (zero: static).
     pub velocity: DVec2,
     /// `(min, max)` corners of the region it bounces in; `None`: linear.
     pub bounce: Option<(DVec2, DVec2)>,
+    /// Seconds: the obstacle is where the file puts it at this time.
+    pub at: f64,
+    /// Whether the file gives it a velocity (the `obstacle_speed` and
+    /// `obstacle_heading` sweep keys set only those).
+    pub moving: bool,
 }
 
 impl MotionSpec {
-    /// The motion of obstacle `o` (the bounce depends on its box, so it is made for
-    /// each jittered variant).
+    /// Its velocity in `cell` (with the cell's `obstacle_speed` and `obstacle_heading`,
+    /// if it sets them): the speed keeps the file's direction (+x if none), the
+    /// heading keeps the file's speed.
+    pub fn velocity_in(&self, cell: &Cell) -> DVec2 {
+        if !self.moving {
+            return self.velocity;
+        }
+        let speed = cell.obstacle_speed.unwrap_or(self.velocity.length());
+        let heading = cell.obstacle_heading.unwrap_or(if self.velocity == DVec2::ZERO {
+            0.0
+        } else {
+            libm::atan2(self.velocity.y, self.velocity.x)
+        });
+        if cell.obstacle_speed.is_none() && cell.obstacle_heading.is_none() {
+            self.velocity
+        } else {
+            speed * DVec2::new(libm::cos(heading), libm::sin(heading))
+        }
+    }
+
+    /// Obstacle `o` (as placed by the file, at time `at`) moved to where it is at time
+    /// 0 in `cell`, and its motion (a bounce depends on that box).
     ///
     /// # Errors
     /// [`sensor::SensorError`] for non-finite numbers (checked when the file is read).
-    pub fn of(&self, o: &Obstacle) -> Result<Motion, sensor::SensorError> {
-        match self.bounce {
-            None => Motion::linear(self.velocity),
-            Some(region) => Motion::bounce(self.velocity, o.aabb(), region),
-        }
+    pub fn place(&self, o: &Obstacle, cell: &Cell) -> Result<(Obstacle, Motion), sensor::SensorError> {
+        let velocity = self.velocity_in(cell);
+        let shift = -velocity * self.at;
+        let o = if shift == DVec2::ZERO { o.clone() } else { o.transformed(shift, 0.0, 1.0)? };
+        let motion = match self.bounce {
+            None => Motion::linear(velocity)?,
+            Some(region) => Motion::bounce(velocity, o.aabb(), region)?,
+        };
+        Ok((o, motion))
     }
 }
 
 impl Experiment {
     /// Whether any obstacle of the scene moves.
     pub fn is_moving(&self) -> bool {
-        self.field_motion.is_some_and(|m| m.speed.1 > 0.0) || self.motions.iter().any(|m| m.velocity != DVec2::ZERO)
+        let swept = self.cells.iter().any(|c| c.obstacle_speed.is_some_and(|s| s > 0.0));
+        self.field_motion.is_some_and(|m| m.speed.1 > 0.0)
+            || self.motions.iter().any(|m| m.velocity != DVec2::ZERO || (m.moving && swept))
+            || (self.field_motion.is_some() && swept)
     }
 
     /// Reads and validates `path`.
@@ -1150,14 +1245,12 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     };
     if experiment.is_moving() {
         for (i, p) in experiment.file.planners.iter().enumerate() {
-            if matches!(p.kind, PlannerKind::Known | PlannerKind::KnownGrid) {
+            if p.kind == PlannerKind::KnownGrid {
                 return Err(fail(
                     &format!("planners[{i}].kind"),
-                    format!(
-                        "kind {:?} plans on a static map and the scene has moving obstacles \
-                         (a clairvoyant reference for moving scenes is not built yet)",
-                        p.kind.name()
-                    ),
+                    "kind \"known_grid\" plans on a static map and the scene has moving obstacles \
+                     (use \"known\": the clairvoyant reference of moving scenes)"
+                        .into(),
                 ));
             }
         }
@@ -1183,15 +1276,23 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
     if file.planners.is_empty() {
         return Err(fail("planners", "at least one planner is needed".into()));
     }
-    if file.sensor.range_rate {
-        // No planner reads range rates yet (the predictive planner of SPEC §3.5 will):
-        // a sensor option that changes nothing is refused rather than ignored.
-        return Err(fail(
-            "sensor.range_rate",
-            "no planner of this experiment reads range rates (none does yet: the predictive planner, \
-             online with prediction = \"constant_velocity\", is not built)"
-                .into(),
-        ));
+    for (i, p) in file.planners.iter().enumerate() {
+        let predicts = p.prediction == Some(Prediction::ConstantVelocity);
+        if p.prediction.is_some() && p.kind != PlannerKind::Online {
+            return Err(fail(&format!("planners[{i}].prediction"), "is for kind \"online\" only".into()));
+        }
+        if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
+            let at =
+                if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };
+            return Err(fail(
+                &at,
+                format!(
+                    "planner {:?} cannot use range rates: only kind \"online\" with prediction = \"constant_velocity\" \
+                     reads them (set range_rate on that planner, or range_rate = false on this one)",
+                    planner_name(p)
+                ),
+            ));
+        }
     }
     let mut names = std::collections::HashSet::new();
     for (i, p) in file.planners.iter().enumerate() {
@@ -1211,41 +1312,53 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
 
 /// The motion keys of fixed obstacle `i`.
 fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result<MotionSpec, ExperimentError> {
-    let at = |key: &str| format!("scene.obstacles[{i}].{key}");
-    let (velocity, motion, region) = o.motion_keys();
+    let at_key = |key: &str| format!("scene.obstacles[{i}].{key}");
+    let (velocity, motion, region, when) = o.motion_keys();
     let Some(v) = velocity else {
+        if when.is_some() {
+            return Err(fail(&at_key("at"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
+        }
         if motion.is_some() {
-            return Err(fail(&at("motion"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
+            return Err(fail(&at_key("motion"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
         }
         if region.is_some() {
-            return Err(fail(&at("region"), "is only for motion = \"bounce\", which needs a velocity".into()));
+            return Err(fail(&at_key("region"), "is only for motion = \"bounce\", which needs a velocity".into()));
         }
         return Ok(MotionSpec::default());
     };
     let velocity = point(v);
-    Motion::linear(velocity).map_err(|e| fail(&at("velocity"), e.to_string()))?;
+    Motion::linear(velocity).map_err(|e| fail(&at_key("velocity"), e.to_string()))?;
     let kind = match motion {
         None | Some("linear") => MotionKind::Linear,
         Some("bounce") => MotionKind::Bounce,
         Some(other) => {
-            return Err(fail(&at("motion"), format!("unknown motion {other:?}: expected \"linear\" or \"bounce\"")));
+            return Err(fail(
+                &at_key("motion"),
+                format!("unknown motion {other:?}: expected \"linear\" or \"bounce\""),
+            ));
         }
     };
     let bounce = match (kind, region) {
         (MotionKind::Linear, None) => None,
         (MotionKind::Linear, Some(_)) => {
-            return Err(fail(&at("region"), "is only for motion = \"bounce\"".into()));
+            return Err(fail(&at_key("region"), "is only for motion = \"bounce\"".into()));
         }
         (MotionKind::Bounce, None) => {
-            return Err(fail(&at("motion"), "\"bounce\" needs region = [[min_x, min_y], [max_x, max_y]]".into()));
+            return Err(fail(&at_key("motion"), "\"bounce\" needs region = [[min_x, min_y], [max_x, max_y]]".into()));
         }
         (MotionKind::Bounce, Some(r)) => {
             let region = (point(r[0]), point(r[1]));
-            Motion::bounce(velocity, (region.0, region.0), region).map_err(|e| fail(&at("region"), e.to_string()))?;
+            Motion::bounce(velocity, (region.0, region.0), region)
+                .map_err(|e| fail(&at_key("region"), e.to_string()))?;
             Some(region)
         }
     };
-    Ok(MotionSpec { velocity, bounce })
+    let at = match when {
+        Some(t) if !t.is_finite() => return Err(fail(&at_key("at"), format!("must be finite, got {t}"))),
+        Some(t) => t,
+        None => 0.0,
+    };
+    Ok(MotionSpec { velocity, bounce, at, moving: true })
 }
 
 type Fixed = (Vec<Obstacle>, Vec<MotionSpec>);
@@ -1256,12 +1369,21 @@ fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Res
     for (i, o) in scene.obstacles.iter().enumerate() {
         let at = format!("scene.obstacles[{i}]");
         let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
-        motions.push(motion_spec(o, i, fail)?);
+        let spec = motion_spec(o, i, fail)?;
+        // Where it is at time 0 (an obstacle placed with `at` moves back along its
+        // velocity).
+        let shift = -spec.velocity * spec.at;
+        let at_zero = if shift == DVec2::ZERO {
+            built.clone()
+        } else {
+            built.transformed(shift, 0.0, 1.0).map_err(|e| fail(&at, e.to_string()))?
+        };
         for (what, p) in [("start", start), ("goal", goal)] {
-            if built.contains(p.position) {
-                return Err(fail(&at, format!("the {what} pose is inside this obstacle")));
+            if at_zero.contains(p.position) {
+                return Err(fail(&at, format!("the {what} pose is inside this obstacle at time 0")));
             }
         }
+        motions.push(spec);
         obstacles.push(built);
     }
     if let Some(j) = &scene.jitter {
@@ -1352,6 +1474,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
                 clearance: p.clearance,
                 memory: p.memory,
                 track_gate: p.track_gate,
+                prediction: p.prediction.unwrap_or_default(),
             };
             ResolvedPlanner {
                 name: planner_name(p),
@@ -1364,6 +1487,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
                     p.node_limit.unwrap_or(planner::HybridConfig::default().node_limit),
                 ),
                 fan: (p.rays, p.field_of_view),
+                range_rate: p.range_rate,
             }
         })
         .collect();
@@ -1383,6 +1507,8 @@ fn base_cell(file: &ExperimentFile) -> Cell {
         sensor_rate: s.rate,
         max_time: file.max_time,
         field_count: None,
+        obstacle_speed: None,
+        obstacle_heading: None,
         planners,
     }
 }
@@ -1420,8 +1546,13 @@ fn cells(file: &ExperimentFile, fail: &Fail<'_>) -> Result<Vec<Cell>, Experiment
             }
             let mut cell = Cell { sweep: sweep.name.clone(), ..base.clone() };
             for ((key, values), &j) in axes.iter().zip(&chosen) {
-                if *key == SweepKey::FieldCount {
-                    check_field_count(file, values[j], &format!("sweep[{si}].{key}[{j}]"), fail)?;
+                let at = format!("sweep[{si}].{key}[{j}]");
+                match key {
+                    SweepKey::FieldCount => check_field_count(file, values[j], &at, fail)?,
+                    SweepKey::ObstacleSpeed | SweepKey::ObstacleHeading => {
+                        check_obstacle_motion(file, *key, values[j], &at, fail)?;
+                    }
+                    _ => {}
                 }
                 key.apply(&values[j], &mut cell);
                 cell.set.push((*key, values[j]));
@@ -1446,6 +1577,31 @@ fn check_field_count(file: &ExperimentFile, v: SweepValue, at: &str, fail: &Fail
     }
     if !(x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= sensor::MAX_OBSTACLES as f64) {
         return Err(fail(at, format!("must be a whole number in 0..={}, got {x}", sensor::MAX_OBSTACLES)));
+    }
+    Ok(())
+}
+
+/// An obstacle speed must be finite and non-negative and a heading finite, for a file
+/// with something to move.
+fn check_obstacle_motion(
+    file: &ExperimentFile,
+    key: SweepKey,
+    v: SweepValue,
+    at: &str,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    let x = v.number().unwrap_or(f64::NAN);
+    let scene_movers = file.scene.obstacles.iter().any(|o| o.motion_keys().0.is_some());
+    let field_movers = file.scene.field.as_ref().is_some_and(|f| f.speed.is_some());
+    let movers = scene_movers || (key == SweepKey::ObstacleSpeed && field_movers);
+    if !movers {
+        return Err(fail(at, format!("{key} needs an obstacle with a velocity (or, for the speed, a field speed)")));
+    }
+    if !x.is_finite() || (key == SweepKey::ObstacleSpeed && x < 0.0) {
+        return Err(fail(
+            at,
+            format!("must be finite{}, got {x}", if key == SweepKey::ObstacleSpeed { " and non-negative" } else { "" }),
+        ));
     }
     Ok(())
 }
@@ -1530,5 +1686,5 @@ fn plot(
             PlotSpecKind::Trend { x, y: p.y.unwrap_or(Metric::FlownLength), series: p.series }
         }
     };
-    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind })
+    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind, legend: p.legend })
 }

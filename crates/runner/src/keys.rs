@@ -41,6 +41,11 @@ pub enum SweepKey {
     MaxTime,
     /// The random field's obstacle count.
     FieldCount,
+    /// The speed of every moving obstacle, m/s (scene obstacles keep their
+    /// direction; a field's speed range becomes this one speed).
+    ObstacleSpeed,
+    /// The heading of every moving scene obstacle, radians.
+    ObstacleHeading,
     /// The core circle rule.
     Fit,
     /// Which estimates a replan avoids.
@@ -134,6 +139,26 @@ impl SweepKey {
                     field: None,
                 };
             }
+            SweepKey::ObstacleSpeed => {
+                return KeyInfo {
+                    name: "obstacle_speed",
+                    symbol: "u",
+                    title: "obstacle speed",
+                    unit: "m/s",
+                    kind: ValueKind::Number,
+                    field: None,
+                };
+            }
+            SweepKey::ObstacleHeading => {
+                return KeyInfo {
+                    name: "obstacle_heading",
+                    symbol: "heading",
+                    title: "obstacle heading",
+                    unit: "rad",
+                    kind: ValueKind::Number,
+                    field: None,
+                };
+            }
         };
         KeyInfo { name, symbol, title, unit, kind, field: Some(field) }
     }
@@ -181,6 +206,8 @@ impl SweepKey {
             SweepKey::Dropout => cell.sensor.dropout = x,
             SweepKey::MaxTime => cell.max_time = Some(x),
             SweepKey::FieldCount => cell.field_count = Some(x as usize),
+            SweepKey::ObstacleSpeed => cell.obstacle_speed = Some(x),
+            SweepKey::ObstacleHeading => cell.obstacle_heading = Some(x),
             _ => {
                 for p in &mut cell.planners {
                     let (online, fixed) = (&mut p.online, p.kind == PlannerKind::Fixed);
@@ -228,6 +255,8 @@ impl Named for SweepKey {
         SweepKey::TrackTimeout,
         SweepKey::MaxTime,
         SweepKey::FieldCount,
+        SweepKey::ObstacleSpeed,
+        SweepKey::ObstacleHeading,
         SweepKey::Fit,
         SweepKey::Memory,
     ];

@@ -418,9 +418,13 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let (pool, threads) = pool(cli.threads)?;
     // A scene that cannot be built is bad input: find out before writing anything.
     let first = experiment.file.seeds.start;
-    // One cell per distinct field count (the only way cells' scenes differ).
-    let mut counts = std::collections::BTreeSet::new();
-    for cell in experiment.cells.iter().filter(|c| counts.insert(c.field_count)) {
+    // One cell per distinct scene (field count, obstacle speed and heading: the only
+    // ways cells' scenes differ).
+    let mut scenes = std::collections::BTreeSet::new();
+    let key = |c: &runner::config::Cell| {
+        (c.field_count, c.obstacle_speed.map(f64::to_bits), c.obstacle_heading.map(f64::to_bits))
+    };
+    for cell in experiment.cells.iter().filter(|c| scenes.insert(key(c))) {
         scene::world(&experiment, cell, first, true)
             .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
     }

@@ -516,6 +516,8 @@ pub struct TrendDrawing {
     /// The largest value the metric can take (1 for a rate): the axis stops just
     /// above it.
     pub y_max: Option<f64>,
+    /// Where the legend goes (`None`: the emptiest corner).
+    pub legend: Option<crate::config::LegendPlace>,
 }
 
 /// A 1200 x 800 chart with the drawing's title and axes over `x` and `y`.
@@ -604,7 +606,8 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
                 chart.draw_series(bar).map_err(err)?;
             }
         }
-        legend(&mut chart, emptiest_corner(series, (xa, xb), (ya, yb)))?;
+        let place = drawing.legend.map_or_else(|| emptiest_corner(series, (xa, xb), (ya, yb)), legend_position);
+        legend(&mut chart, place)?;
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
@@ -646,6 +649,19 @@ pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[(String, Vec<f64>)]
         root.present().map_err(err)?;
     }
     crate::output::commit(&tmp, file)
+}
+
+/// Plotters' position of a legend place.
+fn legend_position(place: crate::config::LegendPlace) -> SeriesLabelPosition {
+    use crate::config::LegendPlace as L;
+    match place {
+        L::UpperLeft => SeriesLabelPosition::UpperLeft,
+        L::UpperRight => SeriesLabelPosition::UpperRight,
+        L::MiddleLeft => SeriesLabelPosition::MiddleLeft,
+        L::MiddleRight => SeriesLabelPosition::MiddleRight,
+        L::LowerLeft => SeriesLabelPosition::LowerLeft,
+        L::LowerRight => SeriesLabelPosition::LowerRight,
+    }
 }
 
 /// The corner of the plot whose quarter holds the fewest points and bars, for the

@@ -366,6 +366,7 @@ fn trend_figure(
         x_label: x.axis_label(),
         y_label: format!("{}, {interval}", y.axis_label()),
         y_max: (y == Metric::SuccessRate).then_some(1.0),
+        legend: spec.legend,
     };
     plot::trend(file, &drawing, &series)
 }

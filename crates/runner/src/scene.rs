@@ -25,6 +25,12 @@ pub enum SceneError {
         /// Attempts made.
         attempts: usize,
     },
+    /// The scene as written puts the start or goal pose inside an obstacle at time 0
+    /// (an encounter's obstacle, moved back from its meeting time).
+    #[error(
+        "the start or goal pose is inside an obstacle at time 0 (an obstacle placed with `at` is moved back along its velocity)"
+    )]
+    PoseInside,
     /// An obstacle or the random field could not be built.
     #[error(transparent)]
     Sensor(#[from] SensorError),
@@ -48,24 +54,43 @@ pub fn mix(words: &[u64]) -> u64 {
 /// # Errors
 /// A field that cannot be placed, or a jitter that cannot keep start and goal free.
 pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) -> Result<World, SceneError> {
+    // Each fixed obstacle as the file places it (jittered), then moved to where it is
+    // at time 0 in this cell (an encounter's obstacle is placed at its meeting time),
+    // with its motion.
     let mut obstacles: Vec<Obstacle> = Vec::new();
+    let mut motions: Vec<sensor::Motion> = Vec::new();
+    let (s, g) = (experiment.start.position, experiment.goal.position);
+    let place = |placed: &[Obstacle], obstacles: &mut Vec<Obstacle>, motions: &mut Vec<sensor::Motion>| {
+        obstacles.clear();
+        motions.clear();
+        for (o, m) in placed.iter().zip(&experiment.motions) {
+            let (o, motion) = m.place(o, cell)?;
+            obstacles.push(o);
+            motions.push(motion);
+        }
+        Ok::<bool, SensorError>(obstacles.iter().all(|o| !o.contains(s) && !o.contains(g)))
+    };
     let jitter = experiment.file.scene.jitter.filter(|_| jittered);
     match jitter {
-        None => obstacles.extend(experiment.obstacles.iter().cloned()),
+        None => {
+            if !place(&experiment.obstacles, &mut obstacles, &mut motions)? {
+                return Err(SceneError::PoseInside);
+            }
+        }
         Some(j) => {
             let mut rng = ChaCha8Rng::seed_from_u64(mix(&[experiment.file.seed, seed, 1]));
             let mut placed = false;
+            let mut variant = Vec::with_capacity(experiment.obstacles.len());
             for _ in 0..JITTER_ATTEMPTS {
-                obstacles.clear();
+                variant.clear();
                 for o in &experiment.obstacles {
                     let uniform = |rng: &mut ChaCha8Rng, a: f64| if a > 0.0 { rng.random_range(-a..=a) } else { 0.0 };
                     let shift = DVec2::new(uniform(&mut rng, j.position), uniform(&mut rng, j.position));
                     let rotation = uniform(&mut rng, j.rotation);
                     let scale = 1.0 + uniform(&mut rng, j.scale);
-                    obstacles.push(o.transformed(shift, rotation, scale)?);
+                    variant.push(o.transformed(shift, rotation, scale)?);
                 }
-                let (s, g) = (experiment.start.position, experiment.goal.position);
-                if obstacles.iter().all(|o| !o.contains(s) && !o.contains(g)) {
+                if place(&variant, &mut obstacles, &mut motions)? {
                     placed = true;
                     break;
                 }
@@ -75,8 +100,6 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
             }
         }
     }
-    // The fixed obstacles' motions (a bounce depends on the jittered box).
-    let mut motions = obstacles.iter().zip(&experiment.motions).map(|(o, m)| m.of(o)).collect::<Result<Vec<_>, _>>()?;
     if let Some(field) = &experiment.field {
         // A cell may set the obstacle count: the same seed places the same first
         // obstacles, so a denser field holds the sparser one.
@@ -86,6 +109,10 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
             _ => field.generate(seed)?,
         };
         if let Some(motion) = &experiment.field_motion {
+            let motion = match cell.obstacle_speed {
+                Some(speed) => sensor::FieldMotion { speed: (speed, speed), ..*motion },
+                None => *motion,
+            };
             motions.extend(motion.motions(field, random.obstacles(), seed)?);
         } else {
             motions.extend(std::iter::repeat_n(sensor::Motion::Static, random.len()));

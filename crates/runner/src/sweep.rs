@@ -70,11 +70,12 @@ pub struct Episode {
 
 /// The known-map reference path of a scene for a cell: true obstacles' enclosing
 /// circles inflated by the cell's clearance.
-/// `None` when obstacles move: the clairvoyant reference for moving scenes is not
-/// built yet, so their `known_length` and `length_ratio` are empty.
+/// When obstacles move, the clairvoyant plan (`planner::predict::clairvoyant_plan`:
+/// the true shapes and velocities at time 0; not a proven optimum).
 pub fn known_path(world: &World, start: Pose, goal: Pose, cell: &Cell) -> Option<Path> {
     if !world.is_static() {
-        return None;
+        let vehicle = planner::predict::Kinematics { speed: cell.vehicle.speed, turn_radius: cell.vehicle.turn_radius };
+        return planner::predict::clairvoyant_plan(world, (start, goal), vehicle, cell.reference_clearance());
     }
     let r = cell.vehicle.turn_radius;
     let circles =

@@ -77,6 +77,10 @@ fn arc_minimum(obstacle: &Obstacle, at: impl Fn(f64) -> DVec2, span: f64, bend: 
     };
     let (p0, p1) = (at(0.0), at(span));
     let mut upper = obstacle.distance_to_point(p0).min(obstacle.distance_to_point(p1));
+    if upper <= 0.0 {
+        // Contact: the minimum is zero, exactly.
+        return 0.0;
+    }
     let mut lower = f64::INFINITY;
     // (from, to, point at from, point at to), depth first; no allocation.
     let mut stack = [(0.0, 0.0, DVec2::ZERO, DVec2::ZERO); MAX_DEPTH + 1];
@@ -94,6 +98,9 @@ fn arc_minimum(obstacle: &Obstacle, at: impl Fn(f64) -> DVec2, span: f64, bend: 
         let m = 0.5 * (a + b);
         let pm = at(m);
         upper = upper.min(obstacle.distance_to_point(pm));
+        if upper <= 0.0 {
+            return 0.0;
+        }
         stack[n] = (m, b, pm, pb);
         stack[n + 1] = (a, m, pa, pm);
         n += 2;

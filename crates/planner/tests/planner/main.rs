@@ -5,6 +5,7 @@ mod alloc;
 mod baselines;
 mod flights;
 mod known_map;
+mod moving;
 mod robustness;
 
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};

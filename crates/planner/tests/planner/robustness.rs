@@ -60,6 +60,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         clearance: rng.random_range(0.0..10.0),
         memory: if rng.random_bool(0.5) { Memory::Current } else { Memory::All },
         track_gate: rng.random_bool(0.2).then(|| log_uniform(rng, 0.1, 50.0)),
+        prediction: planner::Prediction::None,
     };
     let speed = log_uniform(rng, 0.5, 30.0);
     let sensor_rate = log_uniform(rng, 1.0, 50.0);
@@ -90,7 +91,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
     };
     // Moving fields (SPEC §1): a third of the episodes, from still to three times the
     // vehicle's speed, linear or bouncing off the region, some with range rates; and
-    // now and then the direct planner.
+    // now and then the direct planner or the predictive online planner.
     let (world, config) = if rng.random_bool(0.3) {
         let motion = FieldMotion {
             speed: (0.0, 3.0 * speed * rng.random::<f64>()),
@@ -100,8 +101,18 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         let motions = motion.motions(&spec, world.obstacles(), rng.random()).unwrap();
         let world = World::moving(world.obstacles().to_vec(), motions).unwrap();
         let sensor = SensorConfig { range_rate: rng.random_bool(0.5), range_rate_noise: rng.random(), ..config.sensor };
-        let planner = if rng.random_bool(0.2) { PlannerChoice::Direct } else { config.planner };
-        (world, FlightConfig { sensor, planner, ..config })
+        let planner = match config.planner {
+            _ if rng.random_bool(0.2) => PlannerChoice::Direct,
+            PlannerChoice::Online(c) if rng.random_bool(0.5) => {
+                PlannerChoice::Online(OnlineConfig { prediction: planner::Prediction::ConstantVelocity, ..c })
+            }
+            other => other,
+        };
+        // Shorter flights: a moving obstacle can keep the paper's planner turning to the
+        // limit, and with memory = "all" every track it leaves behind is a circle more
+        // to plan around (README, known limitations).
+        let max_time = config.max_time.map(|t| t.min(600.0 / sensor_rate));
+        (world, FlightConfig { sensor, planner, max_time, ..config })
     } else {
         (world, config)
     };

@@ -149,12 +149,25 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
         ("field heading without speed", with(&format!("{FIELD}heading = [0.0, 1.0]")), "needs speed", true),
         ("unknown field motion", with(&format!("{FIELD}speed = [1.0, 2.0]\nmotion = \"zigzag\"")), "zigzag", true),
         (
-            "known planner on a moving scene",
-            with("velocity = [1.0, 0.0]\n\n[[planners]]\nkind = \"known\""),
+            "grid reference on a moving scene",
+            with("velocity = [1.0, 0.0]\n\n[[planners]]\nkind = \"known_grid\""),
             "moving obstacles",
             true,
         ),
-        ("range rate no planner reads", with("[sensor]\nrange_rate = true"), "sensor.range_rate", true),
+        ("range rate a planner cannot use", with("[sensor]\nrange_rate = true"), "cannot use range rates", true),
+        (
+            "planner range rate without prediction",
+            with("[[planners]]\nkind = \"online\"\nrange_rate = true"),
+            "planners[0].range_rate",
+            true,
+        ),
+        ("unknown prediction", with("[[planners]]\nprediction = \"psychic\""), "psychic", true),
+        (
+            "prediction on bug",
+            with("[[planners]]\nkind = \"bug\"\nprediction = \"none\""),
+            "for kind \"online\" only",
+            true,
+        ),
         ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ]
@@ -174,6 +187,7 @@ fn offending_line(text: &str) -> Option<usize> {
         "[nan, 0.0]",
         "[-1.0, 2.0]",
         "[3.0, 1.0]",
+        "\"psychic\"",
     ];
     text.lines().position(|l| markers.iter().any(|m| l.contains(m))).map(|i| i + 1)
 }

@@ -50,7 +50,7 @@ fn straight_encounters_match_the_analytic_closest_approach() {
     let experiment = Experiment::load(&file).unwrap();
     let rows = rows(&out.join("episodes.csv"));
     assert_eq!(rows.len(), 500);
-    let (mut collisions, mut near) = (0, 0);
+    let (mut collisions, mut near, mut referenced) = (0, 0, 0);
     for row in &rows {
         let seed: u64 = row["seed"].parse().unwrap();
         let world = runner::scene::world(&experiment, &experiment.cells[0], seed, true).unwrap();
@@ -73,10 +73,13 @@ fn straight_encounters_match_the_analytic_closest_approach() {
             assert!((reported - approach).abs() < 1e-6, "seed {seed}: {reported} against {approach}");
             near += usize::from(approach < 2.0);
         }
-        assert!(row["known_length"].is_empty(), "no static reference for a moving scene");
+        referenced += usize::from(!row["known_length"].is_empty());
     }
-    println!("500 encounters: {collisions} collisions, {near} passes within 2 m");
+    println!(
+        "500 encounters: {collisions} collisions, {near} passes within 2 m; a clairvoyant reference in {referenced}"
+    );
     assert!(collisions > 20 && near > 20, "the encounters test both outcomes");
+    assert!(referenced >= 400, "the clairvoyant reference of a moving scene is found in most encounters");
     // `runner fly` prints the rows.
     for seed in [0, 7, 123] {
         let o = Command::new(env!("CARGO_BIN_EXE_runner"))

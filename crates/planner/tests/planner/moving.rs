@@ -1,0 +1,87 @@
+//! Moving obstacles: the clairvoyant `known` plan of a crossing encounter keeps at
+//! least half its clearance from the moving circle (the exact moving check says so,
+//! and the flight through the true world agrees), and the predictive search finds
+//! such a plan in every encounter where the direct path collides and the obstacle does
+//! not move with the flight (one that comes from behind may need a loop, which the
+//! tangent-graph family does not have).
+
+use geometry::{Circle, DVec2, Pose, direction};
+use planner::predict::{Kinematics, MovingCircle, clairvoyant_plan, moving_clearance};
+use planner::{FlightConfig, Outcome, PlannerChoice, Vehicle, fly};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sensor::{Motion, Obstacle, SensorConfig, World};
+
+fn config(planner: PlannerChoice) -> FlightConfig {
+    FlightConfig {
+        vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+        sensor: SensorConfig::forward(30.0),
+        sensor_rate: 20.0,
+        planner,
+        max_time: None,
+        stepping: Default::default(),
+    }
+}
+
+/// A circle that would meet a vehicle flying straight from (0, 0) to (120, 0) at 2 m/s
+/// at a point of the line, arriving from a random direction at a random speed.
+fn encounter(rng: &mut ChaCha8Rng) -> (World, DVec2, f64) {
+    let radius = rng.random_range(1.0..5.0);
+    let meet_x = rng.random_range(30.0..90.0);
+    let meet_time = meet_x / 2.0;
+    let speed = rng.random_range(0.3..3.0);
+    let heading = rng.random_range(0.0..std::f64::consts::TAU);
+    let velocity = speed * direction(heading);
+    // Where it is at time 0, so that its centre is on the line at the meeting time
+    // (give or take a little).
+    let miss = rng.random_range(-2.0..2.0);
+    let start = DVec2::new(meet_x, miss) - velocity * meet_time;
+    let obstacle = Obstacle::circle(start, radius).unwrap();
+    let world = World::moving(vec![obstacle], vec![Motion::linear(velocity).unwrap()]).unwrap();
+    (world, velocity, radius)
+}
+
+#[test]
+fn the_clairvoyant_plan_clears_crossing_encounters() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, 0.0, 0.0));
+    let clearance = 2.0;
+    let (mut direct_collisions, mut planned, mut flown_clear) = (0, 0, 0);
+    let (mut oncoming_collisions, mut oncoming_planned) = (0, 0);
+    let n = 300;
+    for case in 0..n {
+        let (world, velocity, radius) = encounter(&mut rng);
+        let direct =
+            fly(&world, start, goal, config(PlannerChoice::Direct), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        if direct.outcome != Outcome::Collision {
+            continue;
+        }
+        direct_collisions += 1;
+        let kinematics = Kinematics { speed: 2.0, turn_radius: 5.0 };
+        // Obstacles that move against or across the flight, and those that move with it
+        // (from behind: the tangent-graph family has no loop to let them pass).
+        let oncoming = velocity.x <= 0.0;
+        oncoming_collisions += usize::from(oncoming);
+        let Some(path) = clairvoyant_plan(&world, (start, goal), kinematics, clearance) else { continue };
+        planned += 1;
+        oncoming_planned += usize::from(oncoming);
+        let circle = Circle::new(world.obstacle(sensor::ObstacleId(0)).enclosing_circle().center, radius);
+        let predicted = moving_clearance(&path, 2.0, &MovingCircle { circle, velocity });
+        assert!(predicted >= 0.5 * clearance, "case {case}: the plan passes {predicted} m from the obstacle");
+        let known =
+            fly(&world, start, goal, config(PlannerChoice::Known { clearance }), &mut ChaCha8Rng::seed_from_u64(1))
+                .unwrap();
+        assert_eq!(known.outcome, Outcome::Success, "case {case}: {:?}", known.metrics);
+        // The flight is the plan: its clearance is the predicted one (linear motion is
+        // foreseen exactly), to the moving check's tolerance.
+        assert!((known.metrics.min_clearance - predicted).abs() < 1e-6, "case {case}: {known:?}");
+        flown_clear += 1;
+    }
+    println!(
+        "{n} crossing encounters: direct collides in {direct_collisions}; the clairvoyant plan exists in {planned} of those \
+         (in {oncoming_planned} of the {oncoming_collisions} whose obstacle does not move with the flight) and flies all of them clear"
+    );
+    assert!(direct_collisions > 50 && oncoming_collisions > 50);
+    assert_eq!(oncoming_planned, oncoming_collisions, "an oncoming or crossing obstacle always has a plan");
+    assert_eq!(flown_clear, planned);
+}
