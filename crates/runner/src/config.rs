@@ -744,6 +744,8 @@ pub enum LegendPlace {
     MiddleLeft,
     /// Halfway up, right.
     MiddleRight,
+    /// The centre.
+    Middle,
     /// Bottom left.
     LowerLeft,
     /// Bottom right.

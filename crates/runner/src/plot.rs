@@ -659,6 +659,7 @@ fn legend_position(place: crate::config::LegendPlace) -> SeriesLabelPosition {
         L::UpperRight => SeriesLabelPosition::UpperRight,
         L::MiddleLeft => SeriesLabelPosition::MiddleLeft,
         L::MiddleRight => SeriesLabelPosition::MiddleRight,
+        L::Middle => SeriesLabelPosition::MiddleMiddle,
         L::LowerLeft => SeriesLabelPosition::LowerLeft,
         L::LowerRight => SeriesLabelPosition::LowerRight,
     }
