@@ -56,6 +56,12 @@ pub enum ConfigField {
     Standoff,
     /// The sensor's fan (a planner that needs more than one ray).
     Rays,
+    /// The velocity-obstacle planner's time horizon.
+    Horizon,
+    /// How long the velocity-obstacle planner remembers an obstacle.
+    Remember,
+    /// The velocity-obstacle planner's grouping gap.
+    Gap,
 }
 
 impl ConfigField {
@@ -86,6 +92,9 @@ impl ConfigField {
             ConfigField::NodeLimit => "node_limit",
             ConfigField::Standoff => "standoff",
             ConfigField::Rays => "rays",
+            ConfigField::Horizon => "horizon",
+            ConfigField::Remember => "remember",
+            ConfigField::Gap => "gap",
         }
     }
 }

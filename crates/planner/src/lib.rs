@@ -28,6 +28,7 @@ mod online;
 mod planners;
 pub mod predict;
 mod tangent_graph;
+mod vo;
 
 pub use bug::{BugConfig, BugPlanner};
 pub use error::{ConfigError, ConfigField, PlanError};
@@ -49,6 +50,7 @@ pub use online::{
     RIDGE, ReplanEvent, STILL,
 };
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
+pub use vo::{CANDIDATES, VoConfig, VoPlanner};
 
 /// serde, for the `impl_named!` macro (the `serde` feature).
 #[cfg(feature = "serde")]

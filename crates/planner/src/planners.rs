@@ -42,6 +42,8 @@ pub enum PlannerChoice {
     KnownGrid(GridConfig),
     /// The obstacle-free Dubins path, never replanned ([`DirectPlanner`]): the floor.
     Direct,
+    /// Reactive velocity obstacles ([`crate::VoPlanner`]).
+    Vo(crate::VoConfig),
 }
 
 impl PlannerChoice {
@@ -56,6 +58,7 @@ impl PlannerChoice {
             PlannerChoice::Bug(c) => c.validate(sensor.rays, sensor.range),
             PlannerChoice::Grid(c) | PlannerChoice::KnownGrid(c) => c.validate(),
             PlannerChoice::Direct => Ok(()),
+            PlannerChoice::Vo(c) => c.validate(sensor.range),
         }
     }
 
@@ -79,6 +82,7 @@ impl PlannerChoice {
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
             PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, c, r, start, goal)),
             PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
+            PlannerChoice::Vo(c) => Box::new(crate::VoPlanner::new(c, r, vehicle.speed)),
         }
     }
 }

@@ -509,6 +509,8 @@ pub enum PlannerKind {
     KnownGrid,
     /// The obstacle-free Dubins path, never replanned (the floor).
     Direct,
+    /// Reactive velocity obstacles.
+    Vo,
 }
 
 impl Named for PlannerKind {
@@ -521,6 +523,7 @@ impl Named for PlannerKind {
         PlannerKind::Grid,
         PlannerKind::KnownGrid,
         PlannerKind::Direct,
+        PlannerKind::Vo,
     ];
 
     fn name(self) -> &'static str {
@@ -532,6 +535,7 @@ impl Named for PlannerKind {
             PlannerKind::Grid => "grid",
             PlannerKind::KnownGrid => "known_grid",
             PlannerKind::Direct => "direct",
+            PlannerKind::Vo => "vo",
         }
     }
 }
@@ -587,6 +591,16 @@ pub struct PlannerFile {
     /// `sensor.range_rate`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_rate: Option<bool>,
+    /// `vo`: the collision cones' time horizon, seconds (default 8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<f64>,
+    /// `vo`: how long an obstacle not seen again is remembered, seconds (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remember: Option<f64>,
+    /// `vo`: neighbouring rays' hits closer than this are one obstacle, metres
+    /// (default 3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
 }
 
 impl Default for PlannerFile {
@@ -613,6 +627,9 @@ impl Default for PlannerFile {
             field_of_view: None,
             prediction: None,
             range_rate: None,
+            horizon: None,
+            remember: None,
+            gap: None,
         }
     }
 }
@@ -807,6 +824,8 @@ pub struct ResolvedPlanner {
     pub fan: (Option<u32>, Option<f64>),
     /// Whether its sensor reports range rates, if it overrides the sensor's.
     pub range_rate: Option<bool>,
+    /// `vo`'s horizon, memory and grouping gap (seconds, seconds, metres).
+    pub vo: (f64, f64, f64),
 }
 
 impl ResolvedPlanner {
@@ -828,6 +847,13 @@ impl ResolvedPlanner {
             PlannerKind::Grid => PlannerChoice::Grid(grid),
             PlannerKind::KnownGrid => PlannerChoice::KnownGrid(grid),
             PlannerKind::Direct => PlannerChoice::Direct,
+            PlannerKind::Vo => PlannerChoice::Vo(planner::VoConfig {
+                safe_distance: self.online.safe_distance,
+                clearance: self.clearance,
+                horizon: self.vo.0,
+                remember: self.vo.1,
+                gap: self.vo.2,
+            }),
         }
     }
 
@@ -1279,7 +1305,7 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
         return Err(fail("planners", "at least one planner is needed".into()));
     }
     for (i, p) in file.planners.iter().enumerate() {
-        let predicts = p.prediction == Some(Prediction::ConstantVelocity);
+        let predicts = p.prediction == Some(Prediction::ConstantVelocity) || p.kind == PlannerKind::Vo;
         if p.prediction.is_some() && p.kind != PlannerKind::Online {
             return Err(fail(&format!("planners[{i}].prediction"), "is for kind \"online\" only".into()));
         }
@@ -1289,8 +1315,9 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
             return Err(fail(
                 &at,
                 format!(
-                    "planner {:?} cannot use range rates: only kind \"online\" with prediction = \"constant_velocity\" \
-                     reads them (set range_rate on that planner, or range_rate = false on this one)",
+                    "planner {:?} cannot use range rates: only kind \"vo\" and kind \"online\" with \
+                     prediction = \"constant_velocity\" read them (set range_rate on those planners, or \
+                     range_rate = false on this one)",
                     planner_name(p)
                 ),
             ));
@@ -1490,6 +1517,10 @@ fn base_cell(file: &ExperimentFile) -> Cell {
                 ),
                 fan: (p.rays, p.field_of_view),
                 range_rate: p.range_rate,
+                vo: {
+                    let d = planner::VoConfig::default();
+                    (p.horizon.unwrap_or(d.horizon), p.remember.unwrap_or(d.remember), p.gap.unwrap_or(d.gap))
+                },
             }
         })
         .collect();

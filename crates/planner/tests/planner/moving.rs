@@ -85,3 +85,32 @@ fn the_clairvoyant_plan_clears_crossing_encounters() {
     assert_eq!(oncoming_planned, oncoming_collisions, "an oncoming or crossing obstacle always has a plan");
     assert_eq!(flown_clear, planned);
 }
+
+#[test]
+fn vo_steers_round_crossing_obstacles_within_its_turn_rate() {
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, 0.0, 0.0));
+    let sensor = SensorConfig {
+        rays: 31,
+        field_of_view: 2.0 * std::f64::consts::FRAC_PI_3,
+        range_rate: true,
+        ..SensorConfig::forward(30.0)
+    };
+    let (mut flown, mut successes) = (0, 0);
+    for case in 0..200 {
+        let (world, _, _) = encounter(&mut rng);
+        let config = FlightConfig { sensor, ..config(PlannerChoice::Vo(planner::VoConfig::default())) };
+        let log = fly(&world, start, goal, config, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        for s in log.flown_path(0.0).segments() {
+            if let geometry::Segment::Arc(a) = s {
+                assert!(a.circle.radius >= 5.0 * (1.0 - 1e-12), "case {case}: an arc of radius {}", a.circle.radius);
+            }
+        }
+        flown += 1;
+        successes += usize::from(log.outcome == Outcome::Success);
+    }
+    println!("vo with a fan and range rates: {successes} of {flown} crossing encounters flown clear");
+    // Measured 2026-12-17: 140 of 200 (fast obstacles from behind among them); a floor
+    // below it catches a broken planner.
+    assert!(successes * 10 >= flown * 6, "{successes} of {flown}");
+}

@@ -91,7 +91,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
     };
     // Moving fields (SPEC §1): a third of the episodes, from still to three times the
     // vehicle's speed, linear or bouncing off the region, some with range rates; and
-    // now and then the direct planner or the predictive online planner.
+    // now and then the direct planner, vo or the predictive online planner.
     let (world, config) = if rng.random_bool(0.3) {
         let motion = FieldMotion {
             speed: (0.0, 3.0 * speed * rng.random::<f64>()),
@@ -103,6 +103,11 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         let sensor = SensorConfig { range_rate: rng.random_bool(0.5), range_rate_noise: rng.random(), ..config.sensor };
         let planner = match config.planner {
             _ if rng.random_bool(0.2) => PlannerChoice::Direct,
+            PlannerChoice::Online(c) if rng.random_bool(0.2) => PlannerChoice::Vo(planner::VoConfig {
+                safe_distance: c.safe_distance,
+                clearance: c.clearance,
+                ..planner::VoConfig::default()
+            }),
             PlannerChoice::Online(c) if rng.random_bool(0.5) => {
                 PlannerChoice::Online(OnlineConfig { prediction: planner::Prediction::ConstantVelocity, ..c })
             }

@@ -169,6 +169,7 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             true,
         ),
         ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
+        ("negative vo horizon", with("[[planners]]\nkind = \"vo\"\nhorizon = -1.0"), "planners[0].horizon", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ]
 }
