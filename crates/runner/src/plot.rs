@@ -54,7 +54,14 @@ pub struct SceneDrawing<'a> {
     pub goal: Pose,
     /// The known-map path, drawn in red.
     pub known: Option<&'a Path>,
+    /// The vehicle's speed, m/s: with moving obstacles, a paths figure marks where the
+    /// obstacles and each flight are every [`STAMP_SECONDS`].
+    pub speed: f64,
 }
+
+/// With moving obstacles, a paths figure draws them, and marks each flight, every so
+/// many seconds.
+pub const STAMP_SECONDS: f64 = 10.0;
 
 /// One flown episode for a paths figure.
 pub struct FlightDrawing {
@@ -164,10 +171,26 @@ fn bounds<'p>(scene: &SceneDrawing<'p>, paths: impl Iterator<Item = &'p Path>) -
         lo = lo.min(a);
         hi = hi.max(b);
     }
+    let mut longest = 0.0f64;
     for path in paths.chain(scene.known) {
+        longest = longest.max(path.length());
         for (x, y) in path_points(path) {
             lo = lo.min(DVec2::new(x, y));
             hi = hi.max(DVec2::new(x, y));
+        }
+    }
+    // Moving obstacles where the figure stamps them.
+    if !scene.world.is_static() && scene.speed > 0.0 {
+        let mut t = STAMP_SECONDS;
+        while t <= longest / scene.speed + 1e-9 && t <= 12.0 * STAMP_SECONDS {
+            for id in scene.world.movers() {
+                if let Ok(o) = scene.world.obstacle_at(id, t) {
+                    let (a, b) = o.aabb();
+                    lo = lo.min(a);
+                    hi = hi.max(b);
+                }
+            }
+            t += STAMP_SECONDS;
         }
     }
     (lo, hi)
@@ -227,19 +250,69 @@ fn mesh<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, x_label: &str, y_label: &str) -> 
         .map_err(err)
 }
 
-/// True obstacles, filled; the first one labelled.
-fn draw_obstacles<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, world: &World, labelled: bool) -> anyhow::Result<()> {
-    for (i, o) in world.obstacles().iter().enumerate() {
-        let pts: Vec<(f64, f64)> = match o.footprint() {
-            Footprint::Circle(c) => circle_points(c, CIRCLE_POINTS),
-            Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
-        };
+/// The outline of obstacle `id` where it is at time `t`.
+fn outline(world: &World, id: sensor::ObstacleId, t: f64) -> Vec<(f64, f64)> {
+    let at = world.obstacle_at(id, t).unwrap_or_else(|_| world.obstacle(id).clone());
+    match at.footprint() {
+        Footprint::Circle(c) => circle_points(c, CIRCLE_POINTS),
+        Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
+    }
+}
+
+/// True obstacles where they are at time `t`, filled; the first one labelled.
+fn draw_obstacles<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, world: &World, labelled: bool, t: f64) -> anyhow::Result<()> {
+    for i in 0..world.len() {
+        let pts = outline(world, sensor::ObstacleId(i as u32), t);
         let series = chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.mix(0.7).filled()))).map_err(err)?;
         if i == 0 && labelled {
             series
                 .label("obstacle (true)")
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], OBSTACLE.filled()));
         }
+    }
+    Ok(())
+}
+
+/// With moving obstacles: each moving one outlined where it is every
+/// [`STAMP_SECONDS`] (labelled with the time), and each flight marked where it is then,
+/// up to the longest flight.
+fn draw_stamps<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    scene: &SceneDrawing<'_>,
+    flights: &[FlightDrawing],
+) -> anyhow::Result<()> {
+    let world = scene.world;
+    if world.is_static() || scene.speed <= 0.0 {
+        return Ok(());
+    }
+    let longest = flights.iter().map(|f| f.path.length()).fold(0.0, f64::max) / scene.speed;
+    let style = ShapeStyle { color: OBSTACLE.mix(0.9), filled: false, stroke_width: 1 };
+    let text = ("sans-serif", 15).into_font().color(&BLACK);
+    let mut k = 1;
+    while f64::from(k) * STAMP_SECONDS <= longest + 1e-9 && k <= 12 {
+        let t = f64::from(k) * STAMP_SECONDS;
+        for id in world.movers() {
+            let mut pts = outline(world, id, t);
+            pts.push(pts[0]);
+            let series = chart.draw_series(std::iter::once(PathElement::new(pts, style))).map_err(err)?;
+            if k == 1 && id == world.movers().next().unwrap_or(id) {
+                series
+                    .label(format!("moving obstacle every {STAMP_SECONDS} s (outline; dots: each flight then)"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+            let c = world.obstacle_at(id, t).map_or(DVec2::ZERO, |o| o.enclosing_circle().center);
+            chart.draw_series(std::iter::once(Text::new(format!("{t} s"), (c.x, c.y), text.clone()))).map_err(err)?;
+        }
+        for f in flights {
+            if let Some(p) = f.path.pose_at((scene.speed * t).min(f.path.length())) {
+                let colour = PALETTE[f.colour % PALETTE.len()];
+                let (x, y) = (p.position.x, p.position.y);
+                chart
+                    .draw_series(std::iter::once(plotters::element::Circle::new((x, y), 4, colour.filled())))
+                    .map_err(err)?;
+            }
+        }
+        k += 1;
     }
     Ok(())
 }
@@ -372,7 +445,8 @@ pub fn paths(file: &FsPath, scene: &SceneDrawing<'_>, flights: &[FlightDrawing])
         let root = BitMapBackend::new(&tmp, l.size).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = scene_chart(&root, &scene.title, &l)?;
-        draw_obstacles(&mut chart, scene.world, true)?;
+        draw_obstacles(&mut chart, scene.world, true, 0.0)?;
+        draw_stamps(&mut chart, scene, flights)?;
         let mut labelled = false;
         for f in flights {
             draw_estimates(&mut chart, &f.estimates, PALETTE[f.colour % PALETTE.len()], f.numbered, !labelled)?;
@@ -460,7 +534,7 @@ fn draw_frame<'a, 'b: 'a>(
     span: f64,
 ) -> anyhow::Result<()> {
     let t = frame.time;
-    draw_obstacles(chart, a.scene.world, false)?;
+    draw_obstacles(chart, a.scene.world, false, frame.time)?;
     let colour = PALETTE[0];
     let estimates: Vec<Circle> = a.replans.iter().filter(|e| e.time <= t).map(|e| e.estimate.circle).collect();
     draw_estimates(chart, &estimates, colour, true, false)?;

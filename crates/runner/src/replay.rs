@@ -199,6 +199,7 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
         start: experiment.start,
         goal: experiment.goal,
         known: r.episode.reference.as_ref(),
+        speed: experiment.cells[r.id.cell].vehicle.speed,
     };
     plot::paths(file, &scene, &[f])
 }
@@ -216,6 +217,7 @@ pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f
         start: experiment.start,
         goal: experiment.goal,
         known: None,
+        speed: experiment.cells[r.id.cell].vehicle.speed,
     };
     let animation = Animation {
         scene,

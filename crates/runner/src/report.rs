@@ -276,6 +276,7 @@ fn paths_figure(
         start: experiment.start,
         goal: experiment.goal,
         known: reference.as_ref(),
+        speed: shown[0].vehicle.speed,
     };
     plot::paths(file, &drawing, &flights)
 }
