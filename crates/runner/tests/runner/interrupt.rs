@@ -11,8 +11,12 @@ fn data(name: &str) -> PathBuf {
 }
 
 fn runner(out: &Path, extra: &[&str]) -> Command {
+    runner_on("interrupt.toml", out, extra)
+}
+
+fn runner_on(file: &str, out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_runner"));
-    c.arg(data("interrupt.toml")).args(["--no-progress", "--out"]).arg(out).args(extra);
+    c.arg(data(file)).args(["--no-progress", "--out"]).arg(out).args(extra);
     c
 }
 
@@ -27,11 +31,22 @@ fn timing_keys(file: &Path) -> Vec<String> {
 
 #[test]
 fn killed_sweep_resumes_to_the_same_result() {
+    kill_and_resume("interrupt.toml", 8000);
+}
+
+/// The same among moving obstacles (the `obstacle_speed` column, the predictive
+/// planner's tracks): resumed byte-identical.
+#[test]
+fn killed_moving_sweep_resumes_to_the_same_result() {
+    kill_and_resume("interrupt_moving.toml", 4000);
+}
+
+fn kill_and_resume(file: &str, total: usize) {
     let root = tempfile::tempdir().unwrap();
     let (killed, whole) = (root.path().join("killed"), root.path().join("whole"));
     let partial = killed.join(".episodes.partial.csv");
 
-    let mut child = runner(&killed, &["--threads", "1"]).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = runner_on(file, &killed, &["--threads", "1"]).stderr(Stdio::null()).spawn().unwrap();
     // Kill once at least one batch of rows is on disk, well before the end.
     let started = Instant::now();
     loop {
@@ -48,18 +63,18 @@ fn killed_sweep_resumes_to_the_same_result() {
     assert!(!killed.join("episodes.csv").exists(), "a file under its final name after a kill");
     assert!(!killed.join("summary.csv").exists());
     let rows_before = std::fs::read_to_string(&partial).unwrap().lines().count() - 1;
-    assert!(rows_before < 8000, "killed after the end");
+    assert!(rows_before < total, "killed after the end");
 
-    let out = runner(&killed, &["--resume"]).output().unwrap();
+    let out = runner_on(file, &killed, &["--resume"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("resuming after"));
     assert!(!partial.exists());
-    assert!(runner(&whole, &[]).status().unwrap().success());
+    assert!(runner_on(file, &whole, &[]).status().unwrap().success());
     for file in ["episodes.csv", "summary.csv", "manifest.json"] {
         assert_eq!(read(&killed.join(file)), read(&whole.join(file)), "{file} differs");
     }
     assert_eq!(timing_keys(&killed.join("timing.csv")), timing_keys(&whole.join("timing.csv")));
-    println!("killed after {rows_before} of 8000 episodes; resumed to an identical result");
+    println!("{file}: killed after {rows_before} of {total} episodes; resumed to an identical result");
 }
 
 #[test]
