@@ -1,5 +1,7 @@
 //! The first-hit ray query at 10, 100 and 1,000 obstacles, at constant obstacle
-//! density (the region grows with the count), rays of 30 m from random poses.
+//! density (the region grows with the count), rays of 30 m from random poses; and
+//! among 20 moving obstacles, one tick's ray either cast in each obstacle's frame (what
+//! the world does) or cast on a world rebuilt where the obstacles are then.
 //!
 //! Run: `cargo bench -p sensor --bench ray`.
 
@@ -9,7 +11,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use geometry::{Circle, DVec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sensor::{FieldSpec, ShapeMix};
+use sensor::{FieldMotion, FieldSpec, ObstacleId, ShapeMix, World};
 
 const RAYS: usize = 1000;
 
@@ -50,5 +52,50 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// One ray a tick among 20 moving obstacles: per-obstacle frames against a BVH
+/// rebuilt at each tick's positions (both give the same hits).
+fn moving(c: &mut Criterion) {
+    let spec = FieldSpec {
+        count: 20,
+        region: (DVec2::ZERO, DVec2::new(200.0, 60.0)),
+        shapes: ShapeMix::EVEN,
+        size: (1.0, 4.0),
+        rotate: true,
+        keep_out: Vec::<Circle>::new(),
+        min_gap: 1.0,
+        max_attempts: 1000,
+    };
+    let base = spec.generate(7).expect("field places");
+    let motion = FieldMotion { speed: (0.5, 1.5), heading: (0.0, std::f64::consts::TAU), bounce: true };
+    let motions = motion.motions(&spec, base.obstacles(), 7).expect("motions");
+    let world = World::moving(base.obstacles().to_vec(), motions).expect("a moving world");
+    // A flight along the corridor's middle, one tick every 0.05 s.
+    let ticks: Vec<(f64, DVec2)> = (0..RAYS).map(|i| (i as f64 * 0.05, DVec2::new(0.1 * i as f64, 30.0))).collect();
+    let mut group = c.benchmark_group("moving_ray_20");
+    group.throughput(Throughput::Elements(RAYS as u64));
+    group.bench_function("frames", |b| {
+        b.iter(|| {
+            let mut hits = 0usize;
+            for (t, p) in &ticks {
+                hits += usize::from(world.cast_ray_at(black_box(*t), black_box(*p), DVec2::X, 30.0).is_some());
+            }
+            hits
+        })
+    });
+    group.bench_function("rebuilt_bvh", |b| {
+        b.iter(|| {
+            let mut hits = 0usize;
+            for (t, p) in &ticks {
+                let snapshot = World::new(
+                    (0..world.len()).map(|i| world.obstacle_at(ObstacleId(i as u32), *t).expect("moves")).collect(),
+                );
+                hits += usize::from(snapshot.cast_ray(black_box(*p), DVec2::X, 30.0).is_some());
+            }
+            hits
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, moving);
 criterion_main!(benches);
