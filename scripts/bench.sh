@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo bench -p geometry --bench dubins      # ours vs dubins_paths, 10,000 queries
-cargo bench -p sensor --bench ray           # first hit at 10 / 100 / 1,000 obstacles
+cargo bench -p sensor --bench ray           # first hit at 10 / 100 / 1,000 obstacles; rays among moving ones
 cargo bench -p planner --bench planning     # known-map 10 / 50 / 200, replan, episodes (static and moving), long tracks
 cargo build --release -p runner
 if command -v hyperfine >/dev/null; then
