@@ -47,8 +47,8 @@ pub enum Stepping {
     /// sensor (one forward ray, no noise or dropout) on a line, one ray cast down the
     /// line tells which ticks can see anything, and those are cast against that one
     /// obstacle only, bit for bit the readings of a full cast. Crowded windows, free
-    /// turning or steering, and fans are checked every tick as with
-    /// [`Stepping::Ticks`].
+    /// turning or steering, fans, and every tick of a world where anything moves are
+    /// checked as with [`Stepping::Ticks`].
     #[default]
     Events,
 }

@@ -47,7 +47,7 @@ pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
 pub use online::{
     GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction,
-    RIDGE, ReplanEvent, STILL,
+    RIDGE, RateSums, ReplanEvent, STILL,
 };
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 pub use vo::{CANDIDATES, VoConfig, VoPlanner};

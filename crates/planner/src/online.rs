@@ -1,7 +1,9 @@
 //! The paper's online planner (SPEC §3.3): detections within the safe distance build
 //! an obstacle track, the track makes growing circle estimates, and each estimate
 //! that a detection falls outside triggers a replan around it with the known-map
-//! planner.
+//! planner. With [`Prediction::ConstantVelocity`] (SPEC §3.5) each track also
+//! estimates its obstacle's velocity from range rates, and the replan avoids the
+//! estimate where the path will pass it ([`crate::predict`]).
 
 use geometry::{Circle, DVec2, Pose, Turn};
 
@@ -81,6 +83,46 @@ pub const STILL: f64 = 0.05;
 /// component no ray has measured is taken as zero rather than guessed.
 pub const RIDGE: f64 = 1e-3;
 
+/// The running sums of a ridge least-squares velocity from range rates: each
+/// detection adds its ray direction `d` and range rate `rr`; [`RateSums::velocity`]
+/// minimises `Σ (u·d − rr)² + RIDGE n |u|²` (a component no ray has measured counts
+/// as zero rather than guessed).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RateSums {
+    /// `Σ d_x², Σ d_x d_y, Σ d_y², Σ d_x rr, Σ d_y rr`.
+    sums: [f64; 5],
+    /// Detections added.
+    count: usize,
+}
+
+impl RateSums {
+    /// Adds one detection.
+    pub fn add(&mut self, d: DVec2, rr: f64) {
+        for (sum, term) in self.sums.iter_mut().zip([d.x * d.x, d.x * d.y, d.y * d.y, d.x * rr, d.y * rr]) {
+            *sum += term;
+        }
+        self.count += 1;
+    }
+
+    /// How many detections were added.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The least-squares velocity, m/s (zero with no detection, or if the solve is
+    /// not finite).
+    pub fn velocity(&self) -> DVec2 {
+        if self.count == 0 {
+            return DVec2::ZERO;
+        }
+        let [xx, xy, yy, bx, by] = self.sums;
+        let lambda = RIDGE * self.count as f64;
+        let (a, b, c) = (xx + lambda, xy, yy + lambda);
+        let u = DVec2::new(c * bx - b * by, a * by - b * bx) / (a * c - b * b);
+        if u.is_finite() { u } else { DVec2::ZERO }
+    }
+}
+
 /// The predicted estimate is made from at most this many of the track's latest
 /// detections (older ones are moved back by the velocity estimate, whose error grows
 /// with their age; and a fan's track would make every replan cost its length).
@@ -156,10 +198,9 @@ pub struct ObstacleTrack {
     pub id: u32,
     /// With prediction: when each point was detected, seconds.
     pub times: Vec<f64>,
-    /// With prediction: the sums of the range-rate least squares over the detections
-    /// that had a range rate: `Σ d_x², Σ d_x d_y, Σ d_y², Σ d_x rr, Σ d_y rr` and
-    /// how many (kept up to date detection by detection).
-    pub rate_sums: ([f64; 5], usize),
+    /// With prediction: the range-rate least squares over the detections that had a
+    /// range rate (kept up to date detection by detection).
+    pub rate_sums: RateSums,
 }
 
 /// Why the planner plans.
@@ -370,7 +411,7 @@ impl OnlinePlanner {
             self.track.points.clear();
             self.track.shape.clear();
             self.track.times.clear();
-            self.track.rate_sums = ([0.0; 5], 0);
+            self.track.rate_sums = RateSums::default();
             self.track.estimates = 0;
             self.track.id = self.tracks_started;
             self.tracks_started += 1;
@@ -381,28 +422,16 @@ impl OnlinePlanner {
         if self.config.prediction == Prediction::ConstantVelocity {
             self.track.times.push(now);
             if let Some((d, rr)) = rate {
-                let (sums, n) = &mut self.track.rate_sums;
-                for (sum, term) in sums.iter_mut().zip([d.x * d.x, d.x * d.y, d.y * d.y, d.x * rr, d.y * rr]) {
-                    *sum += term;
-                }
-                *n += 1;
+                self.track.rate_sums.add(d, rr);
             }
         }
     }
 
-    /// The track's velocity by ridge least squares on its range rates: minimises
-    /// `Σ (u·d_i − rr_i)² + RIDGE n |u|²`; zero with no range rate or below
-    /// [`STILL`].
+    /// The track's velocity by ridge least squares on its range rates
+    /// ([`RateSums`]); zero with no range rate or below [`STILL`].
     fn track_velocity(&self) -> DVec2 {
-        let ([xx, xy, yy, bx, by], n) = self.track.rate_sums;
-        if n == 0 {
-            return DVec2::ZERO;
-        }
-        let lambda = RIDGE * n as f64;
-        let (a, b, c) = (xx + lambda, xy, yy + lambda);
-        let det = a * c - b * b;
-        let u = DVec2::new(c * bx - b * by, a * by - b * bx) / det;
-        if u.is_finite() && u.length() >= STILL { u } else { DVec2::ZERO }
+        let u = self.track.rate_sums.velocity();
+        if u.length() >= STILL { u } else { DVec2::ZERO }
     }
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with

@@ -5,8 +5,8 @@
 //!   baseline);
 //! - [`KnownPlanner`]: the known-map planner on the true obstacles' enclosing circles,
 //!   flown without sensing (the upper bound of quality), or hybrid A* on the
-//!   rasterised true map;
-//! - [`BugPlanner`], [`GridPlanner`]: the baselines;
+//!   rasterised true map; on a moving scene, the clairvoyant predictive plan;
+//! - [`BugPlanner`], [`GridPlanner`], [`crate::VoPlanner`]: the baselines;
 //! - [`DirectPlanner`]: the obstacle-free Dubins path, never replanned (the floor).
 
 use geometry::{DubinsPath, Pose};

@@ -19,6 +19,7 @@ use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_c
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
+use crate::online::RateSums;
 
 /// Curvatures tried each tick, evenly spaced over `[-1/r, 1/r]`.
 pub const CANDIDATES: usize = 21;
@@ -82,7 +83,7 @@ pub struct VoPlanner {
     goal: Pose,
     groups: Vec<Group>,
     points: Vec<DVec2>,
-    rates: Vec<(DVec2, f64)>,
+    rates: RateSums,
     /// The Dubins path being followed and when it started (`None`: steering).
     following: Option<(Path, f64)>,
     replans: u32,
@@ -102,7 +103,7 @@ impl VoPlanner {
             goal: Pose::new(0.0, 0.0, 0.0),
             groups: Vec::new(),
             points: Vec::new(),
-            rates: Vec::new(),
+            rates: RateSums::default(),
             following: None,
             replans: 0,
             detections: 0,
@@ -119,12 +120,12 @@ impl VoPlanner {
             return;
         }
         if let Some(c) = min_enclosing_circle(&self.points) {
-            let velocity = ridge_velocity(&self.rates);
+            let velocity = self.rates.velocity();
             let circle = Circle::new(c.center, c.radius + self.config.clearance);
             self.groups.push(Group { circle, velocity, seen: now });
         }
         self.points.clear();
-        self.rates.clear();
+        self.rates = RateSums::default();
     }
 
     /// The remembered groups at `now`: where each is then.
@@ -173,24 +174,6 @@ impl VoPlanner {
     }
 }
 
-/// Ridge least squares of a velocity from `(direction, range rate)` pairs.
-fn ridge_velocity(rates: &[(DVec2, f64)]) -> DVec2 {
-    if rates.is_empty() {
-        return DVec2::ZERO;
-    }
-    let lambda = crate::online::RIDGE * rates.len() as f64;
-    let (mut a, mut b, mut c, mut bx, mut by) = (lambda, 0.0, lambda, 0.0, 0.0);
-    for (d, rr) in rates {
-        a += d.x * d.x;
-        b += d.x * d.y;
-        c += d.y * d.y;
-        bx += d.x * rr;
-        by += d.y * rr;
-    }
-    let u = DVec2::new(c * bx - b * by, a * by - b * bx) / (a * c - b * b);
-    if u.is_finite() { u } else { DVec2::ZERO }
-}
-
 impl Planner for VoPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
         self.goal = goal;
@@ -223,7 +206,7 @@ impl Planner for VoPlanner {
             }
             self.points.push(r.hit.point);
             if let Some(rr) = r.range_rate {
-                self.rates.push((geometry::direction(o.pose.heading + r.bearing), rr));
+                self.rates.add(direction(o.pose.heading + r.bearing), rr);
             }
             last = Some(r.hit.point);
         }
@@ -238,13 +221,14 @@ impl Planner for VoPlanner {
             self.replans += 1;
         }
         // Steering: back to a Dubins path as soon as one is clear.
-        if let Some(path) = self.dubins(o.pose)
-            && self.path_clear(&path, 0.0, now)
+        let dubins = self.dubins(o.pose);
+        if let Some(path) = &dubins
+            && self.path_clear(path, 0.0, now)
         {
             self.following = Some((path.clone(), now));
-            return Decision::Follow(path);
+            return Decision::Follow(path.clone());
         }
-        let desired = self.dubins(o.pose).and_then(|p| p.pose_at(self.speed * self.dt)).map_or(h, |p| p.heading);
+        let desired = dubins.and_then(|p| p.pose_at(self.speed * self.dt)).map_or(h, |p| p.heading);
         let k_max = 1.0 / self.turn_radius;
         let mut best: Option<(bool, f64, f64, f64)> = None; // (in a cone, -collision time, deviation, k)
         for i in 0..CANDIDATES {

@@ -963,6 +963,8 @@ pub struct Experiment {
     pub motions: Vec<MotionSpec>,
     /// How the field's obstacles move, if they do.
     pub field_motion: Option<FieldMotion>,
+    /// Whether any obstacle moves in some cell ([`Experiment::is_moving`]).
+    pub moving: bool,
     /// The figures.
     pub plots: Vec<PlotSpec>,
     /// How flights check each tick (not from the file: `--stepping` on the command
@@ -990,7 +992,7 @@ impl MotionSpec {
     /// if it sets them): the speed keeps the file's direction (+x if none), the
     /// heading keeps the file's speed.
     pub fn velocity_in(&self, cell: &Cell) -> DVec2 {
-        if !self.moving {
+        if !self.moving || (cell.obstacle_speed.is_none() && cell.obstacle_heading.is_none()) {
             return self.velocity;
         }
         let speed = cell.obstacle_speed.unwrap_or(self.velocity.length());
@@ -999,11 +1001,7 @@ impl MotionSpec {
         } else {
             libm::atan2(self.velocity.y, self.velocity.x)
         });
-        if cell.obstacle_speed.is_none() && cell.obstacle_heading.is_none() {
-            self.velocity
-        } else {
-            speed * DVec2::new(libm::cos(heading), libm::sin(heading))
-        }
+        speed * DVec2::new(libm::cos(heading), libm::sin(heading))
     }
 
     /// Obstacle `o` (as placed by the file, at time `at`) moved to where it is at time
@@ -1024,12 +1022,10 @@ impl MotionSpec {
 }
 
 impl Experiment {
-    /// Whether any obstacle of the scene moves.
+    /// Whether any obstacle of the scene moves in some cell (decided once, when the
+    /// file is resolved).
     pub fn is_moving(&self) -> bool {
-        let swept = self.cells.iter().any(|c| c.obstacle_speed.is_some_and(|s| s > 0.0));
-        self.field_motion.is_some_and(|m| m.speed.1 > 0.0)
-            || self.motions.iter().any(|m| m.velocity != DVec2::ZERO || (m.moving && swept))
-            || (self.field_motion.is_some() && swept)
+        self.moving
     }
 
     /// Reads and validates `path`.
@@ -1257,7 +1253,9 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     let cells = cells(&file, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
+    let moving = moves(&motions, field_motion, &cells);
     let experiment = Experiment {
+        moving,
         path: PathBuf::new(),
         source: String::new(),
         file,
@@ -1290,6 +1288,15 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
         ));
     }
     Ok(experiment)
+}
+
+/// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
+/// obstacle speed above zero for obstacles that have one.
+fn moves(motions: &[MotionSpec], field: Option<FieldMotion>, cells: &[Cell]) -> bool {
+    let swept = cells.iter().any(|c| c.obstacle_speed.is_some_and(|s| s > 0.0));
+    field.is_some_and(|m| m.speed.1 > 0.0)
+        || motions.iter().any(|m| m.velocity != DVec2::ZERO || (m.moving && swept))
+        || (field.is_some() && swept)
 }
 
 /// The name, the seeds and the planner names.

@@ -181,16 +181,12 @@ fn bounds<'p>(scene: &SceneDrawing<'p>, paths: impl Iterator<Item = &'p Path>) -
     }
     // Moving obstacles where the figure stamps them.
     if !scene.world.is_static() && scene.speed > 0.0 {
-        let mut t = STAMP_SECONDS;
-        while t <= longest / scene.speed + 1e-9 && t <= 12.0 * STAMP_SECONDS {
+        for t in stamp_times(longest / scene.speed) {
             for id in scene.world.movers() {
-                if let Ok(o) = scene.world.obstacle_at(id, t) {
-                    let (a, b) = o.aabb();
-                    lo = lo.min(a);
-                    hi = hi.max(b);
-                }
+                let (a, b) = obstacle_then(scene.world, id, t).aabb();
+                lo = lo.min(a);
+                hi = hi.max(b);
             }
-            t += STAMP_SECONDS;
         }
     }
     (lo, hi)
@@ -250,19 +246,32 @@ fn mesh<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, x_label: &str, y_label: &str) -> 
         .map_err(err)
 }
 
-/// The outline of obstacle `id` where it is at time `t`.
-fn outline(world: &World, id: sensor::ObstacleId, t: f64) -> Vec<(f64, f64)> {
-    let at = world.obstacle_at(id, t).unwrap_or_else(|_| world.obstacle(id).clone());
-    match at.footprint() {
+/// The boundary points of an obstacle.
+fn footprint_points(o: &sensor::Obstacle) -> Vec<(f64, f64)> {
+    match o.footprint() {
         Footprint::Circle(c) => circle_points(c, CIRCLE_POINTS),
         Footprint::Polygon(p) => p.vertices().iter().map(|v| (v.x, v.y)).collect(),
     }
 }
 
+/// Obstacle `id` where it is at time `t`.
+fn obstacle_then(world: &World, id: sensor::ObstacleId, t: f64) -> std::borrow::Cow<'_, sensor::Obstacle> {
+    match world.obstacle_at(id, t) {
+        Ok(o) if !world.motion(id).is_static() => std::borrow::Cow::Owned(o),
+        _ => std::borrow::Cow::Borrowed(world.obstacle(id)),
+    }
+}
+
+/// The times a paths figure stamps moving obstacles at: every [`STAMP_SECONDS`] up to
+/// `seconds` (at most 12).
+fn stamp_times(seconds: f64) -> impl Iterator<Item = f64> {
+    (1..=12).map(|k| f64::from(k) * STAMP_SECONDS).take_while(move |t| *t <= seconds + 1e-9)
+}
+
 /// True obstacles where they are at time `t`, filled; the first one labelled.
 fn draw_obstacles<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, world: &World, labelled: bool, t: f64) -> anyhow::Result<()> {
     for i in 0..world.len() {
-        let pts = outline(world, sensor::ObstacleId(i as u32), t);
+        let pts = footprint_points(&obstacle_then(world, sensor::ObstacleId(i as u32), t));
         let series = chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.mix(0.7).filled()))).map_err(err)?;
         if i == 0 && labelled {
             series
@@ -288,19 +297,18 @@ fn draw_stamps<'a, 'b: 'a>(
     let longest = flights.iter().map(|f| f.path.length()).fold(0.0, f64::max) / scene.speed;
     let style = ShapeStyle { color: OBSTACLE.mix(0.9), filled: false, stroke_width: 1 };
     let text = ("sans-serif", 15).into_font().color(&BLACK);
-    let mut k = 1;
-    while f64::from(k) * STAMP_SECONDS <= longest + 1e-9 && k <= 12 {
-        let t = f64::from(k) * STAMP_SECONDS;
-        for id in world.movers() {
-            let mut pts = outline(world, id, t);
+    for (k, t) in stamp_times(longest).enumerate() {
+        for (i, id) in world.movers().enumerate() {
+            let then = obstacle_then(world, id, t);
+            let mut pts = footprint_points(&then);
             pts.push(pts[0]);
             let series = chart.draw_series(std::iter::once(PathElement::new(pts, style))).map_err(err)?;
-            if k == 1 && id == world.movers().next().unwrap_or(id) {
+            if k == 0 && i == 0 {
                 series
                     .label(format!("moving obstacle every {STAMP_SECONDS} s (outline; dots: each flight then)"))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
-            let c = world.obstacle_at(id, t).map_or(DVec2::ZERO, |o| o.enclosing_circle().center);
+            let c = then.enclosing_circle().center;
             chart.draw_series(std::iter::once(Text::new(format!("{t} s"), (c.x, c.y), text.clone()))).map_err(err)?;
         }
         for f in flights {
@@ -312,7 +320,6 @@ fn draw_stamps<'a, 'b: 'a>(
                     .map_err(err)?;
             }
         }
-        k += 1;
     }
     Ok(())
 }

@@ -52,7 +52,8 @@ pub fn mix(words: &[u64]) -> u64 {
 /// written (the pictures), with the field of `seed` if there is one.
 ///
 /// # Errors
-/// A field that cannot be placed, or a jitter that cannot keep start and goal free.
+/// A field that cannot be placed, a jitter that cannot keep start and goal free, or
+/// (the scene as written) an obstacle over the start or goal at time 0.
 pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) -> Result<World, SceneError> {
     // Each fixed obstacle as the file places it (jittered), then moved to where it is
     // at time 0 in this cell (an encounter's obstacle is placed at its meeting time),

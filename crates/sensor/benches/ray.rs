@@ -15,22 +15,27 @@ use sensor::{FieldMotion, FieldSpec, ObstacleId, ShapeMix, World};
 
 const RAYS: usize = 1000;
 
+/// `count` obstacles of every shape, enclosing radius 1-4 m, in `[0, corner]`.
+fn field(count: usize, corner: DVec2) -> FieldSpec {
+    FieldSpec {
+        count,
+        region: (DVec2::ZERO, corner),
+        shapes: ShapeMix::EVEN,
+        size: (1.0, 4.0),
+        rotate: true,
+        keep_out: Vec::<Circle>::new(),
+        min_gap: 1.0,
+        max_attempts: 1000,
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("first_hit");
     group.throughput(Throughput::Elements(RAYS as u64));
     for count in [10usize, 100, 1000] {
         // About one obstacle per 400 m², as in a 10-obstacle 200 m x 20 m corridor.
         let side = (400.0 * count as f64).sqrt();
-        let spec = FieldSpec {
-            count,
-            region: (DVec2::ZERO, DVec2::splat(side)),
-            shapes: ShapeMix::EVEN,
-            size: (1.0, 4.0),
-            rotate: true,
-            keep_out: Vec::<Circle>::new(),
-            min_gap: 1.0,
-            max_attempts: 1000,
-        };
+        let spec = field(count, DVec2::splat(side));
         let world = spec.generate(7).expect("field places");
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let rays: Vec<(DVec2, DVec2)> = (0..RAYS)
@@ -55,16 +60,7 @@ fn bench(c: &mut Criterion) {
 /// One ray a tick among 20 moving obstacles: per-obstacle frames against a BVH
 /// rebuilt at each tick's positions (both give the same hits).
 fn moving(c: &mut Criterion) {
-    let spec = FieldSpec {
-        count: 20,
-        region: (DVec2::ZERO, DVec2::new(200.0, 60.0)),
-        shapes: ShapeMix::EVEN,
-        size: (1.0, 4.0),
-        rotate: true,
-        keep_out: Vec::<Circle>::new(),
-        min_gap: 1.0,
-        max_attempts: 1000,
-    };
+    let spec = field(20, DVec2::new(200.0, 60.0));
     let base = spec.generate(7).expect("field places");
     let motion = FieldMotion { speed: (0.5, 1.5), heading: (0.0, std::f64::consts::TAU), bounce: true };
     let motions = motion.motions(&spec, base.obstacles(), 7).expect("motions");

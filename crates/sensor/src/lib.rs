@@ -8,8 +8,11 @@
 //!   the first hit of a ray, and swept checks along lines and arcs, all exact: the
 //!   swept checks compute segment-to-edge and arc-to-edge distances in closed form,
 //!   they never sample.
-//! - [`RangeSensor`]: the paper's single forward ray, or a fan with Gaussian noise and
-//!   dropout, randomness only from a generator passed in.
+//! - [`Motion`]: an obstacle static, moving at a constant velocity or bouncing in a
+//!   region; a [`World`] of moving obstacles answers queries at a time, and
+//!   [`swept_distance`] measures a vehicle's line or arc against a moving obstacle.
+//! - [`RangeSensor`]: the paper's single forward ray, or a fan with Gaussian noise,
+//!   dropout and range rates, randomness only from a generator passed in.
 //! - [`FieldSpec`]: seeded random fields, the same [`World`] for the same seed on every
 //!   platform.
 //!

@@ -51,11 +51,7 @@ pub fn swept_distance(obstacle: &Obstacle, motion: &Motion, segment: &Segment, t
         let d = match segment {
             Segment::Line(line) => {
                 let a = line.point_at(sa) - offset;
-                let b = line.point_at(sb) - offset - u * (tb - ta);
-                match Line::between(a, b) {
-                    Some(l) => obstacle.distance_to_segment(&Segment::Line(l)),
-                    None => obstacle.distance_to_point(a),
-                }
+                chord_distance(obstacle, a, line.point_at(sb) - offset - u * (tb - ta))
             }
             Segment::Arc(arc) => {
                 let bend = speed * speed / arc.circle.radius;
@@ -68,13 +64,19 @@ pub fn swept_distance(obstacle: &Obstacle, motion: &Motion, segment: &Segment, t
     best
 }
 
+/// Exact distance from `obstacle` to the segment from `a` to `b` (a point if they
+/// coincide).
+fn chord_distance(obstacle: &Obstacle, a: DVec2, b: DVec2) -> f64 {
+    match Line::between(a, b) {
+        Some(l) => obstacle.distance_to_segment(&Segment::Line(l)),
+        None => obstacle.distance_to_point(a),
+    }
+}
+
 /// The branch and bound of the module doc over `τ ∈ [0, span]` for the curve `at`
 /// whose second derivative has length at most `bend`.
 fn arc_minimum(obstacle: &Obstacle, at: impl Fn(f64) -> DVec2, span: f64, bend: f64, limit: f64) -> f64 {
-    let chord = |a: DVec2, b: DVec2| match Line::between(a, b) {
-        Some(l) => obstacle.distance_to_segment(&Segment::Line(l)),
-        None => obstacle.distance_to_point(a),
-    };
+    let chord = |a, b| chord_distance(obstacle, a, b);
     let (p0, p1) = (at(0.0), at(span));
     let mut upper = obstacle.distance_to_point(p0).min(obstacle.distance_to_point(p1));
     if upper <= 0.0 {
