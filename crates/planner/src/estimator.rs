@@ -206,6 +206,27 @@ impl TrackPoints {
         }
     }
 
+    /// Replaces the points by `points`, in order, all at once: what clearing and
+    /// pushing each would give (to round-off: one hull of all the points, then its
+    /// farthest pair and enclosing circle), in time `n log n` rather than up to `n`
+    /// hull rebuilds.
+    pub fn assign(&mut self, points: impl IntoIterator<Item = DVec2>) {
+        self.clear();
+        self.scratch.clear();
+        for p in points {
+            self.first.get_or_insert(p);
+            self.last = Some(p);
+            self.count += 1;
+            self.moments.push(p);
+            self.scratch.push(p);
+        }
+        if self.count > 0 {
+            self.hull = convex_hull(&self.scratch);
+            self.farthest = farthest_pair(&self.hull);
+            self.enclosing = min_enclosing_circle(&self.hull);
+        }
+    }
+
     /// The smallest circle containing every point.
     pub fn enclosing_circle(&self) -> Option<Circle> {
         self.enclosing
@@ -456,6 +477,18 @@ mod tests {
         let (p, q) = t.farthest_pair().unwrap();
         assert!((p.distance(q) - every_pair(&pts).unwrap().0.sqrt()).abs() < 1e-12);
         assert_eq!((t.len(), t.first(), t.last()), (500, pts.first().copied(), pts.last().copied()));
+        // Assigned all at once: the same hull, moments, ends and circles.
+        let mut u = TrackPoints::from_points(&[DVec2::new(-50.0, 3.0)]);
+        u.assign(pts.iter().copied());
+        assert_eq!(u.hull(), t.hull());
+        assert_eq!(u.moments(), t.moments());
+        assert_eq!((u.len(), u.first(), u.last()), (t.len(), t.first(), t.last()));
+        let (a, b) = (u.enclosing_circle().unwrap(), kept);
+        assert!(a.center.distance(b.center) < 1e-12 && (a.radius - b.radius).abs() < 1e-12);
+        let (p2, q2) = u.farthest_pair().unwrap();
+        assert!((p2.distance(q2) - p.distance(q)).abs() < 1e-12);
+        u.assign(std::iter::empty());
+        assert!(u.is_empty() && u.hull().is_empty() && u.enclosing_circle().is_none());
     }
 
     #[test]

@@ -28,6 +28,7 @@ mod online;
 mod planners;
 pub mod predict;
 mod tangent_graph;
+pub mod velocity;
 mod vo;
 
 pub use bug::{BugConfig, BugPlanner};
@@ -47,9 +48,13 @@ pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
 pub use online::{
     GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction,
-    RIDGE, RateSums, ReplanEvent, STILL,
+    ReplanEvent, VELOCITY_REPLAN,
 };
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
+pub use velocity::{
+    CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MISFIT, RIDGE,
+    RateModel, RateSums, SIGNIFICANCE, STILL, TICK_HITS, TickFit, track_velocity,
+};
 pub use vo::{CANDIDATES, VoConfig, VoPlanner};
 
 /// serde, for the `impl_named!` macro (the `serde` feature).

@@ -2,8 +2,11 @@
 //! an obstacle track, the track makes growing circle estimates, and each estimate
 //! that a detection falls outside triggers a replan around it with the known-map
 //! planner. With [`Prediction::ConstantVelocity`] (SPEC §3.5) each track also
-//! estimates its obstacle's velocity from range rates, and the replan avoids the
-//! estimate where the path will pass it ([`crate::predict`]).
+//! estimates its obstacle's velocity (from range rates, or from the circles a fan's
+//! hits fit tick by tick; static when they fit no one moving obstacle:
+//! [`crate::velocity`]), the replan avoids the estimate where the path will pass it
+//! ([`crate::predict`]), and a velocity that moves by more than [`VELOCITY_REPLAN`]
+//! from the one planned with is planned again.
 
 use geometry::{Circle, DVec2, Pose, Turn};
 
@@ -13,6 +16,7 @@ use crate::interface::Decision;
 use crate::names::Named;
 use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
 use crate::tangent_graph::TangentGraph;
+use crate::velocity::{CentreSums, RateModel, RateSums, TickFit, track_velocity};
 
 /// How far outside an avoidance circle the vehicle is put when its inflation
 /// shrinks, and by how much the goal guard clears a goal circle, metres.
@@ -56,8 +60,9 @@ pub enum Prediction {
     /// Obstacles are static (the paper).
     #[default]
     None,
-    /// Each track's obstacle moves at a constant velocity, estimated by least squares
-    /// from the range rates of its detections ([`crate::predict`] plans around it).
+    /// Each track's obstacle moves at a constant velocity, estimated from the range
+    /// rates of its detections or from a fan's circle fits ([`crate::velocity`];
+    /// [`crate::predict`] plans around it).
     ConstantVelocity,
 }
 
@@ -76,52 +81,9 @@ impl Named for Prediction {
 
 crate::impl_named!(Prediction);
 
-/// A velocity estimate below this speed counts as static, m/s.
-pub const STILL: f64 = 0.05;
-
-/// The ridge weight of the range-rate least squares, per detection: a velocity
-/// component no ray has measured is taken as zero rather than guessed.
-pub const RIDGE: f64 = 1e-3;
-
-/// The running sums of a ridge least-squares velocity from range rates: each
-/// detection adds its ray direction `d` and range rate `rr`; [`RateSums::velocity`]
-/// minimises `Σ (u·d − rr)² + RIDGE n |u|²` (a component no ray has measured counts
-/// as zero rather than guessed).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct RateSums {
-    /// `Σ d_x², Σ d_x d_y, Σ d_y², Σ d_x rr, Σ d_y rr`.
-    sums: [f64; 5],
-    /// Detections added.
-    count: usize,
-}
-
-impl RateSums {
-    /// Adds one detection.
-    pub fn add(&mut self, d: DVec2, rr: f64) {
-        for (sum, term) in self.sums.iter_mut().zip([d.x * d.x, d.x * d.y, d.y * d.y, d.x * rr, d.y * rr]) {
-            *sum += term;
-        }
-        self.count += 1;
-    }
-
-    /// How many detections were added.
-    pub fn count(&self) -> usize {
-        self.count
-    }
-
-    /// The least-squares velocity, m/s (zero with no detection, or if the solve is
-    /// not finite).
-    pub fn velocity(&self) -> DVec2 {
-        if self.count == 0 {
-            return DVec2::ZERO;
-        }
-        let [xx, xy, yy, bx, by] = self.sums;
-        let lambda = RIDGE * self.count as f64;
-        let (a, b, c) = (xx + lambda, xy, yy + lambda);
-        let u = DVec2::new(c * bx - b * by, a * by - b * bx) / (a * c - b * b);
-        if u.is_finite() { u } else { DVec2::ZERO }
-    }
-}
+/// A track whose velocity estimate moves by more than this from the one its estimate
+/// was planned with is planned again, m/s.
+pub const VELOCITY_REPLAN: f64 = 0.25;
 
 /// The predicted estimate is made from at most this many of the track's latest
 /// detections (older ones are moved back by the velocity estimate, whose error grows
@@ -201,6 +163,9 @@ pub struct ObstacleTrack {
     /// With prediction: the range-rate least squares over the detections that had a
     /// range rate (kept up to date detection by detection).
     pub rate_sums: RateSums,
+    /// With prediction: the centres of the circles its hits fitted, tick by tick (a
+    /// fan's; [`crate::velocity`]).
+    pub centres: CentreSums,
 }
 
 /// Why the planner plans.
@@ -261,6 +226,13 @@ pub struct OnlinePlanner {
     moved: TrackPoints,
     /// The vehicle's speed, m/s (the predictive search times the passes by it).
     speed: f64,
+    /// What the range-rate least squares assumes.
+    rates: RateModel,
+    /// The sensor's range noise (standard deviation), m: the tolerance of a tick's
+    /// circle fit.
+    range_noise: f64,
+    /// With prediction: the circle this tick's hits of the track fit.
+    tick_fit: TickFit,
 }
 
 impl OnlinePlanner {
@@ -289,14 +261,31 @@ impl OnlinePlanner {
             scratch: Vec::new(),
             moved: TrackPoints::new(),
             speed: 1.0,
+            rates: RateModel::default(),
+            range_noise: 0.0,
+            tick_fit: TickFit::default(),
         }
     }
 
-    /// The vehicle's speed, m/s, which the predictive search needs (the built-in
-    /// planner choice sets it; 1 m/s until set).
+    /// The vehicle's speed, m/s, which the predictive search needs (and the prior
+    /// spread of obstacle speeds in the range-rate least squares; the built-in planner
+    /// choice sets it; 1 m/s until set).
     #[must_use]
     pub fn with_speed(mut self, speed: f64) -> OnlinePlanner {
         self.speed = speed;
+        self.rates.prior_speed = speed;
+        self
+    }
+
+    /// The standard deviations of the sensor's range noise (m) and range-rate noise
+    /// (m/s), which the velocity estimate allows for ([`crate::velocity`]: a tick's
+    /// circle fit may miss its hits by three times the range noise; the range-rate
+    /// noise is the ridge of the range-rate least squares, and rates that misfit one
+    /// velocity by more than three times it make a track static; both 0 until set).
+    #[must_use]
+    pub fn with_noise(mut self, range_noise: f64, rate_noise: f64) -> OnlinePlanner {
+        self.range_noise = range_noise;
+        self.rates.noise = rate_noise;
         self
     }
 
@@ -380,13 +369,22 @@ impl OnlinePlanner {
     ) -> Decision {
         let mut outside = false;
         let safe = self.config.safe_distance;
+        self.tick_fit.clear();
+        let detections = self.detections;
         for (p, _, rate) in hits.into_iter().filter(|(_, d, _)| *d <= safe) {
             self.detections += 1;
             self.associate(now, p, rate);
             outside |= !self.avoided(p, now);
         }
+        if self.config.prediction == Prediction::ConstantVelocity && self.tick_fit.is_enough() {
+            self.track.centres.add(now, self.tick_fit.circle(self.config.estimator.r_max, self.range_noise));
+        }
         if outside {
             self.track.estimates += 1;
+            self.replans += 1;
+            return self.replan(now, pose, last_turn, Plan::New);
+        }
+        if self.detections > detections && self.velocity_moved() {
             self.replans += 1;
             return self.replan(now, pose, last_turn, Plan::New);
         }
@@ -412,6 +410,8 @@ impl OnlinePlanner {
             self.track.shape.clear();
             self.track.times.clear();
             self.track.rate_sums = RateSums::default();
+            self.track.centres = CentreSums::default();
+            self.tick_fit.clear();
             self.track.estimates = 0;
             self.track.id = self.tracks_started;
             self.tracks_started += 1;
@@ -421,17 +421,27 @@ impl OnlinePlanner {
         self.track.last_detection = now;
         if self.config.prediction == Prediction::ConstantVelocity {
             self.track.times.push(now);
+            self.tick_fit.push(p);
             if let Some((d, rr)) = rate {
                 self.track.rate_sums.add(d, rr);
             }
         }
     }
 
-    /// The track's velocity by ridge least squares on its range rates
-    /// ([`RateSums`]); zero with no range rate or below [`STILL`].
+    /// With prediction: whether the current track's velocity has moved by more than
+    /// [`VELOCITY_REPLAN`] from the one its estimate was planned with (the same
+    /// estimate `k` is then planned again where the new velocity takes it).
+    fn velocity_moved(&self) -> bool {
+        self.config.prediction == Prediction::ConstantVelocity
+            && self.current.is_some_and(|(_, track)| track == self.track.id)
+            && self.track.estimates > 0
+            && self.track_velocity().distance(self.velocity) > VELOCITY_REPLAN
+    }
+
+    /// The track's velocity ([`track_velocity`]): from its range rates, else from its
+    /// fitted centres; zero when they do not fit one moving obstacle.
     fn track_velocity(&self) -> DVec2 {
-        let u = self.track.rate_sums.velocity();
-        if u.length() >= STILL { u } else { DVec2::ZERO }
+        track_velocity(&self.track.rate_sums, &self.rates, &self.track.centres)
     }
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with
@@ -465,12 +475,10 @@ impl OnlinePlanner {
             return (self.make_estimate(pose), u);
         }
         let mut moved = std::mem::take(&mut self.moved);
-        moved.clear();
         let n = self.track.points.len();
         let from = n.saturating_sub(PREDICTION_WINDOW);
-        for (p, t) in self.track.points[from..].iter().zip(&self.track.times[from..]) {
-            moved.push(*p + u * (now - t));
-        }
+        let points = self.track.points[from..].iter().zip(&self.track.times[from..]);
+        moved.assign(points.map(|(p, t)| *p + u * (now - t)));
         let e = self.estimate_from(&moved, pose);
         self.moved = moved;
         (e, u)

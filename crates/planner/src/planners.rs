@@ -73,7 +73,11 @@ impl PlannerChoice {
     ) -> Box<dyn Planner + 'w> {
         let r = vehicle.turn_radius;
         match *self {
-            PlannerChoice::Online(c) => Box::new(OnlinePlanner::new(c, r, goal).with_speed(vehicle.speed)),
+            PlannerChoice::Online(c) => Box::new(
+                OnlinePlanner::new(c, r, goal)
+                    .with_speed(vehicle.speed)
+                    .with_noise(sensor.noise_std, sensor.range_rate_noise),
+            ),
             PlannerChoice::Known { clearance } if !world.is_static() => {
                 Box::new(KnownPlanner::moving(world, clearance, vehicle, (start, goal)))
             }
@@ -82,7 +86,9 @@ impl PlannerChoice {
             PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
             PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, c, r, start, goal)),
             PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
-            PlannerChoice::Vo(c) => Box::new(crate::VoPlanner::new(c, r, vehicle.speed)),
+            PlannerChoice::Vo(c) => {
+                Box::new(crate::VoPlanner::new(c, r, vehicle.speed).with_rate_noise(sensor.range_rate_noise))
+            }
         }
     }
 }

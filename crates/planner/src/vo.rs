@@ -19,7 +19,7 @@ use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_c
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
-use crate::online::RateSums;
+use crate::velocity::{RateModel, RateSums};
 
 /// Curvatures tried each tick, evenly spaced over `[-1/r, 1/r]`.
 pub const CANDIDATES: usize = 21;
@@ -84,6 +84,7 @@ pub struct VoPlanner {
     groups: Vec<Group>,
     points: Vec<DVec2>,
     rates: RateSums,
+    rate_model: RateModel,
     /// The Dubins path being followed and when it started (`None`: steering).
     following: Option<(Path, f64)>,
     replans: u32,
@@ -104,10 +105,19 @@ impl VoPlanner {
             groups: Vec::new(),
             points: Vec::new(),
             rates: RateSums::default(),
+            rate_model: RateModel { noise: 0.0, prior_speed: speed },
             following: None,
             replans: 0,
             detections: 0,
         }
+    }
+
+    /// The standard deviation of the sensor's range-rate noise, m/s: the ridge of the
+    /// range-rate least squares ([`RateModel`]; 0 until set).
+    #[must_use]
+    pub fn with_rate_noise(mut self, rate_noise: f64) -> VoPlanner {
+        self.rate_model.noise = rate_noise;
+        self
     }
 
     fn dubins(&self, pose: Pose) -> Option<Path> {
@@ -120,7 +130,7 @@ impl VoPlanner {
             return;
         }
         if let Some(c) = min_enclosing_circle(&self.points) {
-            let velocity = self.rates.velocity();
+            let velocity = self.rates.velocity(&self.rate_model);
             let circle = Circle::new(c.center, c.radius + self.config.clearance);
             self.groups.push(Group { circle, velocity, seen: now });
         }

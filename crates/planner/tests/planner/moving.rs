@@ -114,3 +114,74 @@ fn vo_steers_round_crossing_obstacles_within_its_turn_rate() {
     // below it catches a broken planner.
     assert!(successes * 10 >= flown * 6, "{successes} of {flown}");
 }
+
+/// Flies a vehicle straight along (0, 0) → (120, 0) at 2 m/s past `world` (whatever the
+/// planner decides: only its estimates are looked at), feeding a predictive online
+/// planner a 31-ray fan's hits without range rates, and returns every non-zero
+/// velocity it planned with.
+fn planned_velocities(world: &World) -> Vec<DVec2> {
+    let sensor = sensor::RangeSensor::new(SensorConfig {
+        rays: 31,
+        field_of_view: 2.0 * std::f64::consts::FRAC_PI_3,
+        ..SensorConfig::forward(30.0)
+    })
+    .unwrap();
+    let config = planner::OnlineConfig { prediction: planner::Prediction::ConstantVelocity, ..Default::default() };
+    let goal = Pose::new(120.0, 0.0, 0.0);
+    let mut online = planner::OnlinePlanner::new(config, 5.0, goal).with_speed(2.0);
+    let (mut readings, mut rng, mut seen) = (Vec::new(), ChaCha8Rng::seed_from_u64(3), Vec::new());
+    for tick in 0..1200 {
+        let t = f64::from(tick) * 0.05;
+        let pose = Pose::new(2.0 * t, 0.0, 0.0);
+        sensor.sense_at(world, t, pose, &mut rng, &mut readings);
+        let hits = readings.iter().map(|r| {
+            let rate = r.range_rate.map(|rr| (direction(pose.heading + r.bearing), rr));
+            (r.hit.point, r.hit.distance, rate)
+        });
+        online.tick_with_rates(t, pose, hits, None);
+        if online.velocity() != DVec2::ZERO && seen.last() != Some(&online.velocity()) {
+            seen.push(online.velocity());
+        }
+    }
+    seen
+}
+
+#[test]
+fn a_fan_without_range_rates_tracks_a_moving_circle_and_a_polygon_falls_back_to_static() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let (mut tracked, mut flown, mut worst) = (0, 0, 0.0f64);
+    for case in 0..100 {
+        let (world, velocity, _) = encounter(&mut rng);
+        flown += 1;
+        let seen = planned_velocities(&world);
+        // Centres of exact circle fits lie on the true track: every velocity the
+        // planner planned with is the obstacle's.
+        for u in &seen {
+            worst = worst.max(u.distance(velocity));
+            assert!(u.distance(velocity) < 1e-6, "case {case}: planned with {u} for {velocity}");
+        }
+        tracked += usize::from(!seen.is_empty());
+    }
+    println!(
+        "fan without range rates: a velocity planned with in {tracked} of {flown} encounters, all within {worst:.1e} m/s"
+    );
+    // Measured 2026-12-17: 100 of 100; a floor below it.
+    assert!(tracked * 10 >= flown * 9, "{tracked} of {flown}");
+
+    // A rectangle's hits fit no one moving circle (flat faces; centres that jump as
+    // faces come into view): without range rates it is planned around as static, or
+    // with a velocity near its own.
+    let (mut static_cases, mut near) = (0, 0);
+    for _ in 0..40 {
+        let (world, velocity, radius) = encounter(&mut rng);
+        let centre = world.obstacle(sensor::ObstacleId(0)).enclosing_circle().center;
+        let rect = Obstacle::rectangle(centre, 1.6 * radius, 1.2 * radius, rng.random_range(0.0..3.0)).unwrap();
+        let world = World::moving(vec![rect], vec![Motion::linear(velocity).unwrap()]).unwrap();
+        let seen = planned_velocities(&world);
+        static_cases += usize::from(seen.is_empty());
+        near += usize::from(!seen.is_empty() && seen.iter().all(|u| u.distance(velocity) < 0.5 * velocity.length()));
+    }
+    println!("rectangles without range rates: static in {static_cases} of 40, near their velocity in {near}");
+    // Measured 2026-12-17: 38 static and 1 near of 40; a floor below it.
+    assert!(static_cases + near >= 37, "{static_cases} static, {near} near");
+}
