@@ -83,10 +83,9 @@ fn episode(c: &mut Criterion) {
 }
 
 /// One episode on a 20-obstacle field, the obstacles static and the same obstacles
-/// moving at 0.5-1.5 m/s, bouncing in the corridor (with moving obstacles every tick
-/// is sensed and checked): the paper's planner (static under both steppings), and the
-/// direct planner (no sensing: the cost of the swept checks alone; its flight ends at
-/// the first contact).
+/// moving at 0.5-1.5 m/s, bouncing in the corridor, under both steppings: the paper's
+/// planner, and the direct planner (no sensing: the cost of the swept checks alone;
+/// its flight ends at the first contact).
 fn moving_episode(c: &mut Criterion) {
     let (world, start, goal) = field(20, ShapeMix::EVEN, 5);
     let spec = FieldSpec { count: 20, ..field_spec(goal.position.x, start, goal) };
@@ -107,9 +106,12 @@ fn moving_episode(c: &mut Criterion) {
     for (name, w, planner, stepping) in [
         ("online_static_events", &world, online, Stepping::Events),
         ("online_static_ticks", &world, online, Stepping::Ticks),
-        ("online_moving", &moving, online, Stepping::Events),
+        ("online_moving_events", &moving, online, Stepping::Events),
+        ("online_moving_ticks", &moving, online, Stepping::Ticks),
+        ("direct_static_events", &world, direct, Stepping::Events),
         ("direct_static_ticks", &world, direct, Stepping::Ticks),
-        ("direct_moving", &moving, direct, Stepping::Events),
+        ("direct_moving_events", &moving, direct, Stepping::Events),
+        ("direct_moving_ticks", &moving, direct, Stepping::Ticks),
     ] {
         // Episodes differ in length (the direct flight ends at its first contact):
         // print their ticks, so that costs can be compared per tick.

@@ -46,9 +46,12 @@ pub enum Stepping {
     /// one query when the vehicle leaves it (or the episode ends). With the paper's
     /// sensor (one forward ray, no noise or dropout) on a line, one ray cast down the
     /// line tells which ticks can see anything, and those are cast against that one
-    /// obstacle only, bit for bit the readings of a full cast. Crowded windows, free
-    /// turning or steering, fans, and every tick of a world where anything moves are
-    /// checked as with [`Stepping::Ticks`].
+    /// obstacle only, bit for bit the readings of a full cast. Among moving obstacles
+    /// the windows and stretches are checked where the obstacles are as they are flown
+    /// (the moving check, whose values are at most 1e-10 m below the truth, so that
+    /// `min_clearance` agrees with [`Stepping::Ticks`] to that), and every tick is
+    /// sensed. Crowded windows, free turning or steering, and fans are checked as with
+    /// [`Stepping::Ticks`].
     #[default]
     Events,
 }
@@ -341,8 +344,9 @@ pub struct Flight<'w, P: Planner> {
 struct Deferred {
     clear: Option<(usize, f64)>,
     crowded: Option<(usize, f64)>,
-    /// (segment index, the segment, metres along it from, to).
-    pending: Option<(usize, Segment, f64, f64)>,
+    /// (segment index, the segment, metres along it from, to, the time the vehicle
+    /// was at `from`).
+    pending: Option<(usize, Segment, f64, f64, f64)>,
     /// The forward ray cast once down the line segment being flown.
     ray: Option<LineRay>,
 }
@@ -375,11 +379,18 @@ struct LineRay {
 const REACH_MARGIN: f64 = 1e-6;
 
 impl Deferred {
-    /// Measures the pending stretch into `min_clearance`.
-    fn flush(&mut self, world: &World, min_clearance: &mut f64) {
-        if let Some((_, segment, t0, t1)) = self.pending.take()
-            && let Some((_, d)) = world.segment_clearance(&segment.slice(t0, t1))
-        {
+    /// Measures the pending stretch, flown at `speed`, into `min_clearance` (among
+    /// moving obstacles, where they are as it is flown).
+    fn flush(&mut self, world: &World, speed: f64, min_clearance: &mut f64) {
+        let Some((_, segment, t0, t1, time)) = self.pending.take() else { return };
+        let stretch = segment.slice(t0, t1);
+        let nearest = if world.is_static() {
+            world.segment_clearance(&stretch)
+        } else {
+            // Obstacles that stay farther than the clearance so far change nothing.
+            world.swept_clearance(&stretch, time, speed, *min_clearance)
+        };
+        if let Some((_, d)) = nearest {
             *min_clearance = min_clearance.min(d);
         }
     }
@@ -542,10 +553,10 @@ impl<'w, P: Planner> Flight<'w, P> {
         self.act(decision);
     }
 
-    /// Whether [`Stepping::Events`] is on: asked for, and the world is static (with
-    /// moving obstacles every tick is checked and sensed).
+    /// Whether [`Stepping::Events`] is on (among moving obstacles its windows are
+    /// checked where the obstacles are as they are flown, and every tick is sensed).
     fn events(&self) -> bool {
-        self.setup.stepping == Stepping::Events && self.world.is_static()
+        self.setup.stepping == Stepping::Events
     }
 
     /// With [`Stepping::Events`], the paper's sensor (one forward ray, no noise or
@@ -554,7 +565,8 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// it sensed.
     fn sense_along_line(&mut self) -> bool {
         let c = *self.sensor.config();
-        if !self.events() || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
+        let moving = !self.world.is_static();
+        if !self.events() || moving || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
             return false;
         }
         let Mode::Follow { path, s } = &self.mode else { return false };
@@ -627,7 +639,7 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// Replaces the mode, logging what was flown of the old one.
     fn switch(&mut self, mode: Mode) {
         // What `Stepping::Events` knew was of the old path.
-        self.deferred.flush(self.world, &mut self.metrics.min_clearance);
+        self.deferred.flush(self.world, self.setup.vehicle.speed, &mut self.metrics.min_clearance);
         self.deferred = Deferred::default();
         match std::mem::replace(&mut self.mode, mode) {
             Mode::Follow { path, s } => {
@@ -663,19 +675,27 @@ impl<'w, P: Planner> Flight<'w, P> {
                 // The turn flown this tick (`turn_flown`, read off the same spans).
                 let mut turn = None;
                 // Metres of this tick flown before the span (moving obstacles need the
-                // time of each piece; events are off with them, so the skipped spans
-                // need not count).
+                // time of each piece).
                 let mut before = 0.0;
+                let (speed, now) = (self.setup.vehicle.speed, self.time);
                 for (i, t0, t1) in path.spans(*s, end) {
                     let segment = path.segments()[i];
                     turn = span_turn(&segment, t0, t1).or(turn);
                     if events {
                         let d = &mut self.deferred;
                         let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
+                        let time = now + before / speed;
                         if !inside(d.clear) && !inside(d.crowded) {
                             let until = (t0 + WINDOW_TICKS * step).min(segment.length());
                             let window = segment.slice(t0, until);
-                            let gap = self.world.segment_clearance(&window).map_or(f64::INFINITY, |(_, c)| c);
+                            let nearest = if self.world.is_static() {
+                                self.world.segment_clearance(&window)
+                            } else {
+                                // Only a contact matters here; the moving check never
+                                // reads above the true distance, so a clear window is.
+                                self.world.swept_clearance(&window, time, speed, contact)
+                            };
+                            let gap = nearest.map_or(f64::INFINITY, |(_, c)| c);
                             if gap >= contact {
                                 d.clear = Some((i, until));
                             } else {
@@ -684,12 +704,13 @@ impl<'w, P: Planner> Flight<'w, P> {
                         }
                         if inside(d.clear) {
                             match &mut d.pending {
-                                Some((j, _, _, to)) if *j == i => *to = t1,
+                                Some((j, _, _, to, _)) if *j == i => *to = t1,
                                 _ => {
-                                    d.flush(self.world, &mut self.metrics.min_clearance);
-                                    d.pending = Some((i, segment, t0, t1));
+                                    d.flush(self.world, speed, &mut self.metrics.min_clearance);
+                                    d.pending = Some((i, segment, t0, t1, time));
                                 }
                             }
+                            before += t1 - t0;
                             continue;
                         }
                     }

@@ -300,24 +300,34 @@ impl World {
             return best;
         }
         let t1 = t0 + if speed > 0.0 { segment.length() / speed } else { 0.0 };
-        for id in self.movers() {
-            let bound = best.map_or(limit, |(_, b)| b.min(limit));
+        // A lower bound on a mover's distance: the gap between the query box and a box
+        // holding the obstacle over the flight (each offset component moves at most its
+        // speed times the time; a bounce only flips its sign).
+        let gap = |id: ObstacleId| {
             let motion = self.motion(id);
-            let o = self.obstacle(id);
-            // A box holding the obstacle over the flight: each offset component moves
-            // at most its speed times the time (a bounce only flips its sign).
             let offset = motion.offset(t0);
             let reach = motion.max_component_speed() * (t1 - t0);
-            let (off_lo, off_hi) = (offset - reach, offset + reach);
-            let (olo, ohi) = o.aabb();
-            let gap = ((olo + off_lo) - hi).max(lo - (ohi + off_hi)).max(DVec2::ZERO).length();
+            let (olo, ohi) = self.obstacle(id).aabb();
+            ((olo + offset - reach) - hi).max(lo - (ohi + offset + reach)).max(DVec2::ZERO).length()
+        };
+        let visit = |id: ObstacleId, gap: f64, best: &mut Option<(ObstacleId, f64)>| {
+            let bound = best.map_or(limit, |(_, b)| b.min(limit));
             if gap >= bound {
-                continue;
+                return;
             }
-            let d = swept_distance(o, &motion, segment, t0, speed, bound);
+            let d = swept_distance(self.obstacle(id), &self.motion(id), segment, t0, speed, bound);
             if best.is_none_or(|(_, b)| d < b) {
-                best = Some((id, d));
+                *best = Some((id, d));
             }
+        };
+        // The mover nearest by its box first, so that its distance bounds the rest
+        // (most are then passed over on their boxes); no allocation.
+        let first = self.movers().map(|id| (id, gap(id))).min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((id, g)) = first {
+            visit(id, g, &mut best);
+        }
+        for id in self.movers().filter(|id| Some(*id) != first.map(|f| f.0)) {
+            visit(id, gap(id), &mut best);
         }
         best
     }

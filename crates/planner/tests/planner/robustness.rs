@@ -163,14 +163,15 @@ fn ten_thousand_random_episodes_never_panic() {
 
 /// `Stepping::Events` (each planned segment checked once whole, the forward ray cast
 /// once per line) flies exactly the episodes `Stepping::Ticks` flies: on 2,000 of the
-/// random extreme episodes above (body radii, noise, dropout, every fit), the same
-/// outcome, counts, length, time and end pose bit for bit, and the same minimum
-/// clearance to round-off.
+/// random extreme episodes above (body radii, noise, dropout, every fit, a third among
+/// moving obstacles), the same outcome, counts, length, time and end pose bit for bit,
+/// and the same minimum clearance to round-off (among moving obstacles to the moving
+/// check's tolerance: each value is at most 1e-10 m below the true minimum).
 #[test]
 fn event_stepping_flies_the_same_episodes_as_ticks() {
     use planner::Stepping;
     let mut rng = ChaCha8Rng::seed_from_u64(78);
-    let (mut collisions, mut clearance_gap) = (0, 0.0f64);
+    let (mut collisions, mut clearance_gap, mut moving, mut moving_gap) = (0, 0.0f64, 0, 0.0f64);
     for i in 0..2_000 {
         let (world, start, goal, config) = random_episode(&mut rng);
         let fly = |stepping| {
@@ -185,13 +186,21 @@ fn event_stepping_flies_the_same_episodes_as_ticks() {
         assert_eq!(a.flight_time.to_bits(), b.flight_time.to_bits(), "episode {i}");
         assert_eq!(ticks.end, events.end, "episode {i}");
         let gap = (a.min_clearance - b.min_clearance).abs();
-        if gap > 0.0 {
+        if !world.is_static() {
+            moving += 1;
+            assert!(
+                gap <= (1e-9 * a.min_clearance.abs()).max(2.0 * sensor::MOVING_TOLERANCE),
+                "episode {i}: {a:?} vs {b:?}"
+            );
+            moving_gap = moving_gap.max(gap);
+        } else if gap > 0.0 {
             assert!(gap <= (1e-9 * a.min_clearance.abs()).max(1e-12), "episode {i}: {a:?} vs {b:?}");
             clearance_gap = clearance_gap.max(gap / a.min_clearance.abs().max(1e-300));
         }
         collisions += usize::from(ticks.outcome == Outcome::Collision);
     }
     println!(
-        "2,000 episodes the same under both steppings ({collisions} collisions); largest relative clearance gap {clearance_gap:.1e}"
+        "2,000 episodes the same under both steppings ({collisions} collisions); largest relative clearance gap \
+         {clearance_gap:.1e} among static obstacles, largest clearance gap {moving_gap:.1e} m in the {moving} among moving ones"
     );
 }
