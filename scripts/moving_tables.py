@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Prints the README's two moving-obstacle tables from the committed summaries:
-success rates per encounter and obstacle speed (results/moving/summary.csv) and
-success rates with collision counts per traffic density (results/traffic/summary.csv).
+"""Prints the README's moving-obstacle tables from the committed summaries: success
+rates per encounter and obstacle speed for the circle (results/moving/summary.csv)
+and the rectangle (results/moving_rectangle/summary.csv), and success rates with
+collision counts per traffic density (results/traffic/summary.csv).
 
     python3 scripts/moving_tables.py
 """
@@ -45,8 +46,8 @@ def parameter(r, key):
     sys.exit(f"summary row {r['cell']} has no {key}")
 
 
-def encounters():
-    table = rows("moving")
+def encounters(name):
+    table = rows(name)
     planners = planners_of(table)
     cells = {}
     for r in table:
@@ -75,6 +76,8 @@ def traffic():
 
 
 if __name__ == "__main__":
-    encounters()
+    encounters("moving")
+    print()
+    encounters("moving_rectangle")
     print()
     traffic()
