@@ -52,8 +52,9 @@ pub use online::{
 };
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 pub use velocity::{
-    CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MISFIT, RIDGE,
-    RateModel, RateSums, SIGNIFICANCE, STILL, TICK_HITS, TickFit, track_velocity,
+    CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MEMORY,
+    RATE_MISFIT, RIDGE, RateModel, RateSums, RateWindow, SIGNIFICANCE, STILL, TICK_HITS, TickFit,
+    significance_threshold, track_velocity,
 };
 pub use vo::{CANDIDATES, VoConfig, VoPlanner};
 

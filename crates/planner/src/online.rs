@@ -16,7 +16,7 @@ use crate::interface::Decision;
 use crate::names::Named;
 use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
 use crate::tangent_graph::TangentGraph;
-use crate::velocity::{CentreSums, RateModel, RateSums, TickFit, track_velocity};
+use crate::velocity::{CentreSums, RateModel, RateWindow, TickFit, track_velocity};
 
 /// How far outside an avoidance circle the vehicle is put when its inflation
 /// shrinks, and by how much the goal guard clears a goal circle, metres.
@@ -160,9 +160,9 @@ pub struct ObstacleTrack {
     pub id: u32,
     /// With prediction: when each point was detected, seconds.
     pub times: Vec<f64>,
-    /// With prediction: the range-rate least squares over the detections that had a
-    /// range rate (kept up to date detection by detection).
-    pub rate_sums: RateSums,
+    /// With prediction: the range rates of its latest detections that had one
+    /// ([`crate::velocity::RATE_MEMORY`]).
+    pub rates: RateWindow,
     /// With prediction: the centres of the circles its hits fitted, tick by tick (a
     /// fan's; [`crate::velocity`]).
     pub centres: CentreSums,
@@ -409,7 +409,7 @@ impl OnlinePlanner {
             self.track.points.clear();
             self.track.shape.clear();
             self.track.times.clear();
-            self.track.rate_sums = RateSums::default();
+            self.track.rates.clear();
             self.track.centres = CentreSums::default();
             self.tick_fit.clear();
             self.track.estimates = 0;
@@ -423,7 +423,7 @@ impl OnlinePlanner {
             self.track.times.push(now);
             self.tick_fit.push(p);
             if let Some((d, rr)) = rate {
-                self.track.rate_sums.add(d, rr);
+                self.track.rates.add(now, d, rr);
             }
         }
     }
@@ -441,7 +441,7 @@ impl OnlinePlanner {
     /// The track's velocity ([`track_velocity`]): from its range rates, else from its
     /// fitted centres; zero when they do not fit one moving obstacle.
     fn track_velocity(&self) -> DVec2 {
-        track_velocity(&self.track.rate_sums, &self.rates, &self.track.centres)
+        track_velocity(&self.track.rates.sums(), &self.rates, &self.track.centres)
     }
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with

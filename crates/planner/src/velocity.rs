@@ -2,11 +2,13 @@
 //! range rates, from the circles a fan's hits of one tick fit, followed over ticks; and
 //! the rule that makes a track whose detections do not fit one moving circle static.
 //!
-//! Both estimates are kept as running sums, so that a detection costs the same whatever
-//! the track's length:
+//! Both estimates are made from a window of the latest detections (a second of range
+//! rates, twenty ticks of circle fits), so that a detection costs the same whatever
+//! the track's length and an obstacle that turns is followed:
 //!
-//! - [`RateSums`]: each detection with a range rate `rr` along its ray direction `d`
-//!   adds to a ridge least squares, `Σ (u·d − rr)² + λ |u|²` with
+//! - [`RateSums`] over a [`RateWindow`] of the last [`RATE_MEMORY`] seconds: each
+//!   detection with a range rate `rr` along its ray direction `d` adds to a ridge
+//!   least squares, `Σ (u·d − rr)² + λ |u|²` with
 //!   `λ = RIDGE n + (σ / s)²` ([`RateModel`]: `σ` the sensor's range-rate noise, `s`
 //!   a prior spread of obstacle speeds, the vehicle's own speed): the maximum a
 //!   posteriori velocity under a Gaussian prior, which is exact for exact rates
@@ -23,12 +25,15 @@
 //!   root-mean-square distance from their line or the radii's from their mean exceeds
 //!   [`CENTRE_MISFIT`] (a polygon whose visible faces change, a second obstacle taken
 //!   into the track, range noise); and the velocity counts as zero unless it is
-//!   significant: `|u|² Sₜₜ / s² ≥` [`SIGNIFICANCE`] (the 99% point of χ² with two
-//!   degrees of freedom; `s²` the residual variance per coordinate, `Sₜₜ` the spread of
-//!   the fit times).
+//!   significant at [`SIGNIFICANCE`]: `|u|² Sₜₜ / (2 s²)`, with `s²` the residual
+//!   variance per coordinate estimated from the same fit and `Sₜₜ` the spread of the
+//!   fit times, follows F(2, 2(n − 2)) for a standing obstacle, so the velocity counts
+//!   when it exceeds that distribution's 99% point ([`significance_threshold`]).
 //!
 //! [`track_velocity`] picks: the range rates when the track has any, else the fitted
 //! centres; zero (static) on a misfit, with too little evidence, or below [`STILL`].
+
+use std::collections::VecDeque;
 
 use geometry::{Circle, DVec2, fit_circle};
 
@@ -75,9 +80,22 @@ pub const CENTRE_MISFIT: f64 = 1.0;
 /// Ticks whose hits must have fitted a circle before the centres give a velocity.
 pub const MIN_FITS: usize = 3;
 
-/// The significance threshold of a velocity from fitted centres: the 99% point of χ²
-/// with two degrees of freedom.
-pub const SIGNIFICANCE: f64 = 9.21;
+/// The level at which a velocity from fitted centres counts: a standing obstacle
+/// passes the test with this probability per test.
+pub const SIGNIFICANCE: f64 = 0.01;
+
+/// The threshold of `|u|² Sₜₜ / s²` for `n` fits: twice the upper [`SIGNIFICANCE`]
+/// point of F(2, m), m = 2(n − 2), which has the closed form
+/// `(m / 2)(SIGNIFICANCE^(−2/m) − 1)` (F with two numerator degrees of freedom has the
+/// survival function `(1 + 2x/m)^(−m/2)`). 198 at three fits, 36 at four, 10.50 at
+/// twenty (χ²₂'s 9.21 as `n` grows). Infinite below three fits.
+pub fn significance_threshold(n: usize) -> f64 {
+    if n < 3 {
+        return f64::INFINITY;
+    }
+    let m = 2.0 * (n as f64 - 2.0);
+    2.0 * (m / 2.0) * (SIGNIFICANCE.powf(-2.0 / m) - 1.0)
+}
 
 /// The running sums of a ridge least-squares velocity from range rates: each
 /// detection adds its ray direction `d` and range rate `rr`; [`RateSums::velocity`]
@@ -127,6 +145,44 @@ impl RateSums {
         let [xx, xy, yy, bx, by, rr] = self.sums;
         let sse = rr - 2.0 * (u.x * bx + u.y * by) + u.x * u.x * xx + 2.0 * u.x * u.y * xy + u.y * u.y * yy;
         (sse.max(0.0) / self.count as f64).sqrt()
+    }
+}
+
+/// Seconds of a track's range rates its velocity is made from: the latest ones, so that
+/// an obstacle that turns (a bounce) is followed within that time rather than averaged
+/// with its past (a reversal at under 1 m/s would not even misfit).
+pub const RATE_MEMORY: f64 = 1.0;
+
+/// A track's range rates of the last [`RATE_MEMORY`] seconds (the buffer is kept, so
+/// that a tick allocates nothing once it has grown to a second's detections).
+#[derive(Debug, Clone, Default)]
+pub struct RateWindow {
+    /// (time, ray direction, range rate), oldest first.
+    entries: VecDeque<(f64, DVec2, f64)>,
+}
+
+impl RateWindow {
+    /// Adds a detection's range rate at time `t`, seconds, and forgets those more than
+    /// [`RATE_MEMORY`] older.
+    pub fn add(&mut self, t: f64, d: DVec2, rr: f64) {
+        self.entries.push_back((t, d, rr));
+        while self.entries.front().is_some_and(|(t0, ..)| t - t0 > RATE_MEMORY) {
+            self.entries.pop_front();
+        }
+    }
+
+    /// Forgets every detection.
+    pub fn clear(&mut self) {
+        self.entries.clear();
+    }
+
+    /// The least-squares sums of the detections in the window.
+    pub fn sums(&self) -> RateSums {
+        let mut s = RateSums::default();
+        for (_, d, rr) in &self.entries {
+            s.add(*d, *rr);
+        }
+        s
     }
 }
 
@@ -222,7 +278,7 @@ impl CentreSums {
             return CentreVelocity::Misfit(misfit);
         }
         let variance = sse / (2.0 * (n - 2.0));
-        let significant = u.length_squared() * s_tt >= SIGNIFICANCE * variance;
+        let significant = u.length_squared() * s_tt >= significance_threshold(window.len()) * variance;
         CentreVelocity::Velocity(if significant { u } else { DVec2::ZERO })
     }
 }
@@ -350,6 +406,29 @@ mod tests {
     }
 
     #[test]
+    fn the_rate_window_follows_a_bounce() {
+        // 0.8 m/s along the rays, reversed at t = 1 s: averaged over the whole track the
+        // halves nearly cancel (and misfit by less than the threshold); the window holds
+        // only the new velocity a memory later.
+        let (mut w, mut all) = (RateWindow::default(), RateSums::default());
+        let m = RateModel::default();
+        for i in 0..42 {
+            let t = 0.05 * f64::from(i);
+            let u = if t < 1.0 { DVec2::new(0.8, 0.0) } else { DVec2::new(-0.8, 0.0) };
+            for b in [-0.2, 0.0, 0.2] {
+                let d = geometry::direction(b);
+                w.add(t, d, u.dot(d));
+                all.add(d, u.dot(d));
+            }
+        }
+        assert!(all.velocity(&m).length() < 0.05 && all.residual(all.velocity(&m)) < RATE_MISFIT);
+        let v = w.sums().velocity(&m);
+        assert!((v - DVec2::new(-0.8, 0.0)).length() < 1e-6, "{v}");
+        w.clear();
+        assert_eq!(w.sums().count(), 0);
+    }
+
+    #[test]
     fn centres_on_a_line_give_its_velocity() {
         let u = DVec2::new(-1.2, 0.8);
         let at = |i: u32| Some(Circle::new(DVec2::new(100.0, -30.0) + u * (0.05 * f64::from(i)), 4.0));
@@ -399,6 +478,23 @@ mod tests {
             c.add(0.05 * i as f64, Some(Circle::new(DVec2::new(*j, -*j), 4.0)));
         }
         assert_eq!(c.velocity(), CentreVelocity::Velocity(DVec2::ZERO));
+    }
+
+    #[test]
+    fn significance_thresholds_are_the_f_distribution_points() {
+        // Twice the 99% points of F(2, m): F(2, 2) = 99, F(2, 4) = 18, F(2, 36) = 5.2479;
+        // and towards χ²₂'s 9.21 for many fits.
+        assert!((significance_threshold(3) - 198.0).abs() < 1e-9);
+        assert!((significance_threshold(4) - 36.0).abs() < 1e-9);
+        assert!((significance_threshold(20) - 10.4958).abs() < 1e-3, "{}", significance_threshold(20));
+        assert!((significance_threshold(100_000) - 9.2103).abs() < 1e-3);
+        assert!(significance_threshold(2).is_infinite());
+        // The survival function at the threshold is the level.
+        for n in [3usize, 5, 11, 40] {
+            let m = 2.0 * (n as f64 - 2.0);
+            let x = significance_threshold(n) / 2.0;
+            assert!(((1.0 + 2.0 * x / m).powf(-m / 2.0) - SIGNIFICANCE).abs() < 1e-12);
+        }
     }
 
     #[test]
