@@ -50,7 +50,8 @@ pub enum Stepping {
     /// the windows and stretches are checked where the obstacles are as they are flown
     /// (the moving check, whose values are at most 1e-10 m below the truth, so that
     /// `min_clearance` agrees with [`Stepping::Ticks`] to that), and every tick is
-    /// sensed. Crowded windows, free turning or steering, and fans are checked as with
+    /// sensed (with the paper's sensor on a line, against that obstacle and the movers
+    /// whose motion over the window can reach the ray's corridor). Crowded windows, free turning or steering, and fans are checked as with
     /// [`Stepping::Ticks`].
     #[default]
     Events,
@@ -333,6 +334,9 @@ pub struct Flight<'w, P: Planner> {
     readings: Vec<sensor::Reading>,
     /// What [`Stepping::Events`] knows of the current path's segments.
     deferred: Deferred,
+    /// The moving obstacles the forward ray can meet in the window `deferred.near`
+    /// (allocated once, reused).
+    near_movers: Vec<sensor::ObstacleId>,
 }
 
 /// What [`Stepping::Events`] knows of the current path: a window of one segment
@@ -349,6 +353,10 @@ struct Deferred {
     pending: Option<(usize, Segment, f64, f64, f64)>,
     /// The forward ray cast once down the line segment being flown.
     ray: Option<LineRay>,
+    /// Among moving obstacles, the window of the line (segment index, heading bits,
+    /// metres along it up to which) whose rays can only meet the movers in
+    /// `Flight::near_movers`.
+    near: Option<(usize, u64, f64)>,
 }
 
 /// Ticks of travel a [`Stepping::Events`] window covers: long enough that the
@@ -466,6 +474,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             done,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
             deferred: Deferred::default(),
+            near_movers: Vec::new(),
         })
     }
 
@@ -565,8 +574,7 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// it sensed.
     fn sense_along_line(&mut self) -> bool {
         let c = *self.sensor.config();
-        let moving = !self.world.is_static();
-        if !self.events() || moving || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
+        if !self.events() || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
             return false;
         }
         let Mode::Follow { path, s } = &self.mode else { return false };
@@ -580,7 +588,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             _ => {
                 let direction = geometry::direction(heading);
                 let reach = (line.length - t).max(0.0) + c.range + REACH_MARGIN * (1.0 + c.range);
-                let hit = self.world.cast_ray(self.pose.position, direction, reach);
+                let hit = self.world.cast_ray_static(self.pose.position, direction, reach);
                 let r = LineRay { segment: i, heading: heading.to_bits(), origin: self.pose.position, direction, hit };
                 self.deferred.ray = Some(r);
                 r
@@ -588,6 +596,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         };
         let direction = ray.direction;
         self.readings.clear();
+        let mut first = None;
         if let Some(h) = ray.hit {
             let ahead = h.distance - (self.pose.position - ray.origin).dot(direction);
             if ahead <= c.range + REACH_MARGIN * (1.0 + c.range)
@@ -595,9 +604,31 @@ impl<'w, P: Planner> Flight<'w, P> {
                     self.world.obstacle(h.obstacle).cast_ray(self.pose.position, direction, c.range)
             {
                 let point = self.pose.position + distance * direction;
-                let hit = sensor::RayHit { distance, point, obstacle: h.obstacle, normal, velocity: h.velocity };
-                self.readings.push(sensor::Reading { bearing, hit, range_rate: None });
+                first = Some(sensor::RayHit { distance, point, obstacle: h.obstacle, normal, velocity: h.velocity });
             }
+        }
+        if !self.world.is_static() {
+            // The movers this window's rays can meet: the rest cannot change the hit.
+            let inside =
+                matches!(self.deferred.near, Some((j, bits, until)) if j == i && bits == ray.heading && t <= until);
+            if !inside {
+                let speed = self.setup.vehicle.speed;
+                let until = (t + WINDOW_TICKS * speed * self.dt).min(line.length);
+                let far = line.point_at(until) + (c.range + REACH_MARGIN * (1.0 + c.range)) * direction;
+                let corridor = (self.pose.position.min(far), self.pose.position.max(far));
+                let times = (self.time, self.time + (until - t) / speed);
+                let margin = REACH_MARGIN * (1.0 + c.range);
+                self.near_movers.clear();
+                let world = self.world;
+                self.near_movers
+                    .extend(world.movers().filter(|id| world.mover_may_enter(*id, corridor, times, margin)));
+                self.deferred.near = Some((i, ray.heading, until));
+            }
+            let movers = self.near_movers.iter().copied();
+            first = self.world.cast_ray_among(self.time, self.pose.position, direction, c.range, first, movers);
+        }
+        if let Some(hit) = first {
+            self.readings.push(sensor::Reading { bearing, hit, range_rate: None });
         }
         true
     }

@@ -238,6 +238,13 @@ impl World {
 
     /// [`World::cast_ray`] with every obstacle where it is at time `t`.
     pub fn cast_ray_at(&self, t: f64, origin: DVec2, direction: DVec2, max_range: f64) -> Option<RayHit> {
+        let first = self.cast_ray_static(origin, direction, max_range);
+        self.cast_ray_among(t, origin, direction, max_range, first, self.movers())
+    }
+
+    /// The first static obstacle the ray meets within `max_range` metres (moving ones
+    /// are left out).
+    pub fn cast_ray_static(&self, origin: DVec2, direction: DVec2, max_range: f64) -> Option<RayHit> {
         let ray = Ray::new(origin, direction);
         let inv = direction.recip();
         let found = self.bvh.find_best(
@@ -245,12 +252,29 @@ impl World {
             |node: &BvhNode, _| slab_entry(node, origin, inv),
             |leaf, best| self.obstacles[self.leaf_id(leaf) as usize].ray_distance(&ray, best),
         );
-        let mut best = found.and_then(|(leaf, _)| {
+        found.and_then(|(leaf, _)| {
             let id = ObstacleId(self.leaf_id(leaf));
             let (distance, normal) = self.obstacle(id).cast_ray(origin, direction, max_range)?;
             Some(RayHit { distance, point: origin + distance * direction, obstacle: id, normal, velocity: DVec2::ZERO })
-        });
-        for id in self.movers() {
+        })
+    }
+
+    /// The ray's first hit at time `t` among `movers` (in increasing id order: the
+    /// world's own order) and `first`, the first static hit: with every mover, what
+    /// [`World::cast_ray_at`] returns; with a subset that holds every mover the ray can
+    /// reach, the same, bit for bit.
+    pub fn cast_ray_among(
+        &self,
+        t: f64,
+        origin: DVec2,
+        direction: DVec2,
+        max_range: f64,
+        first: Option<RayHit>,
+        movers: impl IntoIterator<Item = ObstacleId>,
+    ) -> Option<RayHit> {
+        let inv = direction.recip();
+        let mut best = first;
+        for id in movers {
             let range = best.map_or(max_range, |h| h.distance);
             let motion = self.motion(id);
             let o = self.obstacle(id);
@@ -267,6 +291,18 @@ impl World {
             }
         }
         best
+    }
+
+    /// Whether moving obstacle `id` can come within the box `(lo, hi)` between times
+    /// `t0` and `t1` (its box, moved by its offset at `t0` and grown by its largest
+    /// component speed times the time, meets the query box grown by `margin`).
+    pub fn mover_may_enter(&self, id: ObstacleId, (lo, hi): (DVec2, DVec2), (t0, t1): (f64, f64), margin: f64) -> bool {
+        let motion = self.motion(id);
+        let offset = motion.offset(t0);
+        let reach = motion.max_component_speed() * (t1 - t0).max(0.0) + margin;
+        let (olo, ohi) = self.obstacle(id).aabb();
+        let (elo, ehi) = (olo + offset - reach, ohi + offset + reach);
+        elo.cmple(hi).all() && lo.cmple(ehi).all()
     }
 
     /// The obstacle nearest to a path segment (line or arc) and the exact distance
