@@ -152,3 +152,45 @@ fn an_all_static_world_is_the_static_world() {
     assert_eq!(world.swept_clearance(&seg, 5.0, 2.0, 0.0), base.segment_clearance(&seg));
     assert!(World::moving(base.obstacles().to_vec(), vec![]).is_err());
 }
+
+/// A window's rays cast against only the movers that `mover_may_enter` keeps (their
+/// motion over the window can reach the rays' corridor), after the static obstacles,
+/// give what a full cast gives, bit for bit: the events stepping's shortcut.
+#[test]
+fn rays_among_the_movers_that_may_enter_are_the_full_cast() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let (mut hits, mut kept, mut movers) = (0, 0, 0);
+    for seed in 0..20 {
+        let base = random_world(seed, 30);
+        let motions: Vec<Motion> = base
+            .obstacles()
+            .iter()
+            .map(|o| if rng.random_bool(0.7) { random_motion(&mut rng, o, 4.0) } else { Motion::Static })
+            .collect();
+        let world = World::moving(base.obstacles().to_vec(), motions).unwrap();
+        for _ in 0..20 {
+            // A window: a line flown from `start` for `length` metres at 2 m/s from `t0`,
+            // its rays 30 m long.
+            let (t0, length, range) = (rng.random_range(0.0..30.0), rng.random_range(0.0..10.0), 30.0);
+            let start = DVec2::new(rng.random_range(-10.0..110.0), rng.random_range(-10.0..110.0));
+            let dir = direction(rng.random_range(0.0..6.3));
+            let far = start + (length + range + 1e-6) * dir;
+            let corridor = (start.min(far), start.max(far));
+            let times = (t0, t0 + length / 2.0);
+            let near: Vec<_> = world.movers().filter(|id| world.mover_may_enter(*id, corridor, times, 1e-6)).collect();
+            kept += near.len();
+            movers += world.movers().count();
+            for k in 0..=10 {
+                let s = length * f64::from(k) / 10.0;
+                let (t, origin) = (t0 + s / 2.0, start + s * dir);
+                let full = world.cast_ray_at(t, origin, dir, range);
+                let first = world.cast_ray_static(origin, dir, range);
+                let among = world.cast_ray_among(t, origin, dir, range, first, near.iter().copied());
+                assert_eq!(format!("{full:?}"), format!("{among:?}"), "seed {seed}, t {t}");
+                hits += usize::from(full.is_some());
+            }
+        }
+    }
+    println!("4,400 rays among 20 moving worlds: {hits} hits, the same bit for bit; {kept} of {movers} movers kept");
+    assert!(hits > 500 && kept * 2 < movers, "{hits} hits, {kept} of {movers} kept");
+}
