@@ -51,8 +51,8 @@ pub enum Stepping {
     /// (the moving check, whose values are at most 1e-10 m below the truth, so that
     /// `min_clearance` agrees with [`Stepping::Ticks`] to that), and every tick is
     /// sensed (with the paper's sensor on a line, against that obstacle and the movers
-    /// whose motion over the window can reach the ray's corridor). Crowded windows, free turning or steering, and fans are checked as with
-    /// [`Stepping::Ticks`].
+    /// whose motion over the window can reach the ray's corridor). Crowded windows and
+    /// free turning or steering are checked, and fans cast, as with [`Stepping::Ticks`].
     #[default]
     Events,
 }
@@ -391,14 +391,9 @@ impl Deferred {
     /// moving obstacles, where they are as it is flown).
     fn flush(&mut self, world: &World, speed: f64, min_clearance: &mut f64) {
         let Some((_, segment, t0, t1, time)) = self.pending.take() else { return };
-        let stretch = segment.slice(t0, t1);
-        let nearest = if world.is_static() {
-            world.segment_clearance(&stretch)
-        } else {
-            // Obstacles that stay farther than the clearance so far change nothing.
-            world.swept_clearance(&stretch, time, speed, *min_clearance)
-        };
-        if let Some((_, d)) = nearest {
+        // Moving obstacles that stay farther than the clearance so far change nothing
+        // (static ones are measured whatever the limit).
+        if let Some((_, d)) = world.swept_clearance(&segment.slice(t0, t1), time, speed, *min_clearance) {
             *min_clearance = min_clearance.min(d);
         }
     }
@@ -574,6 +569,8 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// it sensed.
     fn sense_along_line(&mut self) -> bool {
         let c = *self.sensor.config();
+        // The slack on every reach below (see [`REACH_MARGIN`]).
+        let margin = REACH_MARGIN * (1.0 + c.range);
         if !self.events() || c.rays != 1 || c.noise_std != 0.0 || c.dropout != 0.0 || c.range_rate {
             return false;
         }
@@ -587,7 +584,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             Some(r) if r.segment == i && r.heading == heading.to_bits() => r,
             _ => {
                 let direction = geometry::direction(heading);
-                let reach = (line.length - t).max(0.0) + c.range + REACH_MARGIN * (1.0 + c.range);
+                let reach = (line.length - t).max(0.0) + c.range + margin;
                 let hit = self.world.cast_ray_static(self.pose.position, direction, reach);
                 let r = LineRay { segment: i, heading: heading.to_bits(), origin: self.pose.position, direction, hit };
                 self.deferred.ray = Some(r);
@@ -599,7 +596,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         let mut first = None;
         if let Some(h) = ray.hit {
             let ahead = h.distance - (self.pose.position - ray.origin).dot(direction);
-            if ahead <= c.range + REACH_MARGIN * (1.0 + c.range)
+            if ahead <= c.range + margin
                 && let Some((distance, normal)) =
                     self.world.obstacle(h.obstacle).cast_ray(self.pose.position, direction, c.range)
             {
@@ -614,10 +611,9 @@ impl<'w, P: Planner> Flight<'w, P> {
             if !inside {
                 let speed = self.setup.vehicle.speed;
                 let until = (t + WINDOW_TICKS * speed * self.dt).min(line.length);
-                let far = line.point_at(until) + (c.range + REACH_MARGIN * (1.0 + c.range)) * direction;
+                let far = line.point_at(until) + (c.range + margin) * direction;
                 let corridor = (self.pose.position.min(far), self.pose.position.max(far));
                 let times = (self.time, self.time + (until - t) / speed);
-                let margin = REACH_MARGIN * (1.0 + c.range);
                 self.near_movers.clear();
                 let world = self.world;
                 self.near_movers
@@ -719,13 +715,9 @@ impl<'w, P: Planner> Flight<'w, P> {
                         if !inside(d.clear) && !inside(d.crowded) {
                             let until = (t0 + WINDOW_TICKS * step).min(segment.length());
                             let window = segment.slice(t0, until);
-                            let nearest = if self.world.is_static() {
-                                self.world.segment_clearance(&window)
-                            } else {
-                                // Only a contact matters here; the moving check never
-                                // reads above the true distance, so a clear window is.
-                                self.world.swept_clearance(&window, time, speed, contact)
-                            };
+                            // Only a contact matters here; the moving check never reads
+                            // above the true distance, so a clear window is.
+                            let nearest = self.world.swept_clearance(&window, time, speed, contact);
                             let gap = nearest.map_or(f64::INFINITY, |(_, c)| c);
                             if gap >= contact {
                                 d.clear = Some((i, until));

@@ -16,10 +16,10 @@
 //!   zero rather than guessed. The track does not fit one moving obstacle when the
 //!   root-mean-square residual exceeds [`RATE_MISFIT`] plus three times `σ` (two
 //!   obstacles moving differently in one track, say).
-//! - [`CentreSums`]: each tick with at least [`TICK_HITS`] of the track's hits adds the circle
-//!   they fit (Taubin's fit, when the hits lie on it: [`TickFit`]) and its time; the velocity is
-//!   the least-squares line through the centres of the latest [`CENTRE_WINDOW`] fits
-//!   over time. It counts once [`MIN_FITS`] ticks have fitted; the track does not fit
+//! - [`CentreSums`]: each tick with at least [`TICK_HITS`] of the track's hits adds
+//!   the circle they fit (Taubin's fit, when the hits lie on it: [`TickFit`]) and its
+//!   time; the velocity is the least-squares line through the centres of the latest
+//!   [`CENTRE_WINDOW`] fits over time. It counts once [`MIN_FITS`] ticks have fitted; the track does not fit
 //!   one moving circle when a tick in the window fitted no circle of radius at most
 //!   `R_max` (a flat face, hits of two obstacles), or when the centres'
 //!   root-mean-square distance from their line or the radii's from their mean exceeds

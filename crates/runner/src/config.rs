@@ -1011,13 +1011,22 @@ impl MotionSpec {
     /// [`sensor::SensorError`] for non-finite numbers (checked when the file is read).
     pub fn place(&self, o: &Obstacle, cell: &Cell) -> Result<(Obstacle, Motion), sensor::SensorError> {
         let velocity = self.velocity_in(cell);
-        let shift = -velocity * self.at;
-        let o = if shift == DVec2::ZERO { o.clone() } else { o.transformed(shift, 0.0, 1.0)? };
+        let o = self.at_time_zero(o, velocity)?;
         let motion = match self.bounce {
             None => Motion::linear(velocity)?,
             Some(region) => Motion::bounce(velocity, o.aabb(), region)?,
         };
         Ok((o, motion))
+    }
+
+    /// Obstacle `o`, placed where it is at time `at`, moved back along `velocity` to
+    /// where it is at time 0.
+    ///
+    /// # Errors
+    /// [`sensor::SensorError`] for non-finite numbers.
+    pub fn at_time_zero(&self, o: &Obstacle, velocity: DVec2) -> Result<Obstacle, sensor::SensorError> {
+        let shift = -velocity * self.at;
+        if shift == DVec2::ZERO { Ok(o.clone()) } else { o.transformed(shift, 0.0, 1.0) }
     }
 }
 
@@ -1408,12 +1417,7 @@ fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Res
         let spec = motion_spec(o, i, fail)?;
         // Where it is at time 0 (an obstacle placed with `at` moves back along its
         // velocity).
-        let shift = -spec.velocity * spec.at;
-        let at_zero = if shift == DVec2::ZERO {
-            built.clone()
-        } else {
-            built.transformed(shift, 0.0, 1.0).map_err(|e| fail(&at, e.to_string()))?
-        };
+        let at_zero = spec.at_time_zero(&built, spec.velocity).map_err(|e| fail(&at, e.to_string()))?;
         for (what, p) in [("start", start), ("goal", goal)] {
             if at_zero.contains(p.position) {
                 return Err(fail(&at, format!("the {what} pose is inside this obstacle at time 0")));

@@ -297,12 +297,19 @@ impl World {
     /// `t0` and `t1` (its box, moved by its offset at `t0` and grown by its largest
     /// component speed times the time, meets the query box grown by `margin`).
     pub fn mover_may_enter(&self, id: ObstacleId, (lo, hi): (DVec2, DVec2), (t0, t1): (f64, f64), margin: f64) -> bool {
+        let (elo, ehi) = self.mover_box(id, t0, t1);
+        (elo - margin).cmple(hi).all() && lo.cmple(ehi + margin).all()
+    }
+
+    /// A box holding moving obstacle `id` between times `t0` and `t1`: its box moved by
+    /// its offset at `t0` and grown by its largest component speed times the time
+    /// (each offset component moves at most that fast; a bounce only flips its sign).
+    fn mover_box(&self, id: ObstacleId, t0: f64, t1: f64) -> (DVec2, DVec2) {
         let motion = self.motion(id);
         let offset = motion.offset(t0);
-        let reach = motion.max_component_speed() * (t1 - t0).max(0.0) + margin;
+        let reach = motion.max_component_speed() * (t1 - t0).max(0.0);
         let (olo, ohi) = self.obstacle(id).aabb();
-        let (elo, ehi) = (olo + offset - reach, ohi + offset + reach);
-        elo.cmple(hi).all() && lo.cmple(ehi).all()
+        (olo + offset - reach, ohi + offset + reach)
     }
 
     /// The obstacle nearest to a path segment (line or arc) and the exact distance
@@ -337,14 +344,10 @@ impl World {
         }
         let t1 = t0 + if speed > 0.0 { segment.length() / speed } else { 0.0 };
         // A lower bound on a mover's distance: the gap between the query box and a box
-        // holding the obstacle over the flight (each offset component moves at most its
-        // speed times the time; a bounce only flips its sign).
+        // holding the obstacle over the flight.
         let gap = |id: ObstacleId| {
-            let motion = self.motion(id);
-            let offset = motion.offset(t0);
-            let reach = motion.max_component_speed() * (t1 - t0);
-            let (olo, ohi) = self.obstacle(id).aabb();
-            ((olo + offset - reach) - hi).max(lo - (ohi + offset + reach)).max(DVec2::ZERO).length()
+            let (olo, ohi) = self.mover_box(id, t0, t1);
+            (olo - hi).max(lo - ohi).max(DVec2::ZERO).length()
         };
         let visit = |id: ObstacleId, gap: f64, best: &mut Option<(ObstacleId, f64)>| {
             let bound = best.map_or(limit, |(_, b)| b.min(limit));
