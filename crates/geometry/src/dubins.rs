@@ -217,7 +217,7 @@ impl Candidate {
     fn into_path(self, ends: &Ends, sweeps: [f64; 3]) -> DubinsPath {
         let (t0, t1) = self.word.end_turns();
         let (first, last) = (ends.circle(0, t0), ends.circle(1, t1));
-        let arc = |circle, start_direction, sweep| Segment::Arc(Arc { circle, start_direction, sweep });
+        let arc = |circle, start_direction, sweep| Segment::Arc(Arc::new(circle, start_direction, sweep));
         let middle = if self.word.is_ccc() {
             let circle = DirectedCircle { center: self.middle, radius: ends.radius, turn: t0.opposite() };
             arc(circle, self.enter, sweeps[1])

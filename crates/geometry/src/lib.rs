@@ -42,5 +42,5 @@ pub use fit::{CircleMoments, circumcircle, convex_hull, fit_circle, min_enclosin
 pub use glam::DVec2;
 pub use path::Path;
 pub use pose::{Circle, DirectedCircle, Pose};
-pub use segment::{Arc, Crossings, Line, Segment};
+pub use segment::{Arc, Crossings, LARGE_RADIUS, Line, Segment, flies_straight};
 pub use tangent::Tangent;

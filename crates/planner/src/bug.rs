@@ -32,7 +32,7 @@
 
 use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
-use crate::clear_run::{clear_run, constant_curvature};
+use crate::clear_run::{clear_run, curvature_grid};
 use crate::error::{ConfigError, ConfigField, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 
@@ -195,8 +195,7 @@ impl BugPlanner {
         }
         let k_max = 1.0 / self.turn_radius;
         let mut best = (k, nominal);
-        for i in 0..CANDIDATES {
-            let c = k_max * (2.0 * f64::from(i) / f64::from(CANDIDATES - 1) - 1.0);
+        for c in curvature_grid(k_max, CANDIDATES) {
             let r = run(c);
             let better = match r.total_cmp(&best.1) {
                 std::cmp::Ordering::Greater => true,
@@ -245,7 +244,7 @@ impl BugPlanner {
 /// most 0.5 m, the last sample at the horizon).
 fn clear_arc(pose: Pose, k: f64, points: &[DVec2], margin: f64, horizon: f64) -> f64 {
     let near = |p: DVec2| points.iter().any(|q| q.distance_squared(p) < margin * margin);
-    clear_run(&constant_curvature(pose, k, horizon), horizon, (0.5 * margin).min(0.5), near)
+    clear_run(&Segment::constant_curvature(pose, k, horizon), horizon, (0.5 * margin).min(0.5), near)
 }
 
 impl Planner for BugPlanner {

@@ -10,7 +10,7 @@
 
 use std::time::Instant;
 
-use geometry::{Arc, Circle, DirectedCircle, Line, Path, Pose, Segment, Turn};
+use geometry::{Arc, Circle, Line, Path, Pose, Segment, Turn};
 use rand::Rng;
 use sensor::{RangeSensor, SensorConfig, World};
 
@@ -48,8 +48,8 @@ pub enum Stepping {
     /// line tells which ticks can see anything, and those are cast against that one
     /// obstacle only, bit for bit the readings of a full cast. Among moving obstacles
     /// the windows and stretches are checked where the obstacles are as they are flown
-    /// (the moving check, whose values are at most 1e-10 m below the truth, so that
-    /// `min_clearance` agrees with [`Stepping::Ticks`] to that), and every tick is
+    /// (the moving check, whose episode minimum is at most 1e-10 m below the truth,
+    /// so that `min_clearance` agrees with [`Stepping::Ticks`] to that), and every tick is
     /// sensed (with the paper's sensor on a line, against that obstacle and the movers
     /// whose motion over the window can reach the ray's corridor). Crowded windows and
     /// free turning or steering are checked, and fans cast, as with [`Stepping::Ticks`].
@@ -639,8 +639,11 @@ impl<'w, P: Planner> Flight<'w, P> {
             }
             Decision::Turn(turn) => self.steer_arc(r, turn),
             Decision::Steer(k) => {
-                let k = k.clamp(-1.0 / r, 1.0 / r);
-                if k == 0.0 || !k.is_finite() {
+                // NaN is no turn; the flight decides here, once for every planner,
+                // whether the curvature is a line over all it may yet be flown for.
+                let k = if k.is_nan() { 0.0 } else { k.clamp(-1.0 / r, 1.0 / r) };
+                let span = self.setup.vehicle.speed * (self.max_time - self.time).max(self.dt);
+                if geometry::flies_straight(k, span, self.pose.position.abs().max_element()) {
                     if !matches!(&self.mode, Mode::Straight { .. }) {
                         let line = Line { start: self.pose.position, direction: self.pose.direction(), length: 0.0 };
                         self.switch(Mode::Straight { line });
@@ -657,8 +660,7 @@ impl<'w, P: Planner> Flight<'w, P> {
     fn steer_arc(&mut self, radius: f64, turn: Turn) {
         let same = |arc: &Arc| arc.circle.turn == turn && arc.circle.radius.to_bits() == radius.to_bits();
         if !matches!(&self.mode, Mode::Arc { arc, .. } if same(arc)) {
-            let circle = DirectedCircle::through(self.pose.position, self.pose.direction(), radius, turn);
-            let arc = Arc { circle, start_direction: self.pose.direction(), sweep: 0.0 };
+            let arc = Arc::from_pose(self.pose.position, self.pose.direction(), radius, turn, 0.0);
             self.switch(Mode::Arc { arc, heading: self.pose.heading });
         }
     }

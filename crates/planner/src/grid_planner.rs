@@ -9,10 +9,10 @@
 //! (it may change from tick to tick). Also the true map rasterised for the
 //! map-knowing reference `known-grid` ([`crate::KnownPlanner::on_grid`]).
 
-use geometry::{DVec2, Path, Pose, Turn, direction};
+use geometry::{DVec2, Path, Pose, Segment, Turn, direction};
 use sensor::{SensorConfig, World};
 
-use crate::clear_run::{clear_run, constant_curvature};
+use crate::clear_run::clear_run;
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
@@ -53,7 +53,7 @@ fn free_run(grid: &OccupancyGrid, pose: Pose, escape: Escape, turn_radius: f64, 
     };
     let inside = grid.blocked(pose.position);
     let hit = |p: DVec2| if inside { grid.occupied(p) } else { grid.blocked(p) };
-    clear_run(&constant_curvature(pose, k, horizon), horizon, grid.resolution() * 0.5, hit)
+    clear_run(&Segment::constant_curvature(pose, k, horizon), horizon, grid.resolution() * 0.5, hit)
 }
 
 /// The grid planner's parameters.

@@ -254,7 +254,7 @@ impl HybridAStar {
                     None => Segment::Line(Line { start: n.pose.position, direction: n.pose.direction(), length: step }),
                     Some(t) => {
                         let circle = DirectedCircle::through(n.pose.position, n.pose.direction(), r, t);
-                        Segment::Arc(Arc { circle, start_direction: n.pose.direction(), sweep: step / r })
+                        Segment::Arc(Arc::new(circle, n.pose.direction(), step / r))
                     }
                 };
                 if !free.segment(&piece) {

@@ -17,12 +17,13 @@
 
 use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_circle, wrap_pi};
 
+use crate::clear_run::curvature_grid;
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 use crate::velocity::{RateModel, RateSums};
 
 /// Curvatures tried each tick, evenly spaced over `[-1/r, 1/r]`.
-pub const CANDIDATES: usize = 21;
+pub const CANDIDATES: u32 = 21;
 
 /// The velocity-obstacle baseline's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -241,8 +242,7 @@ impl Planner for VoPlanner {
         let desired = dubins.and_then(|p| p.pose_at(self.speed * self.dt)).map_or(h, |p| p.heading);
         let k_max = 1.0 / self.turn_radius;
         let mut best: Option<(bool, f64, f64, f64)> = None; // (in a cone, -collision time, deviation, k)
-        for i in 0..CANDIDATES {
-            let k = -k_max + 2.0 * k_max * i as f64 / (CANDIDATES - 1) as f64;
+        for k in curvature_grid(k_max, CANDIDATES) {
             let heading = h + k * self.speed * self.dt;
             let velocity = direction(heading) * self.speed;
             let t = self.collision_time(x, velocity, now);

@@ -1257,7 +1257,7 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
-    let (obstacles, motions) = obstacles(&file.scene, start, goal, fail)?;
+    let (obstacles, motions) = obstacles(&file.scene, fail)?;
     let (field, field_motion) = field(&file.scene, start, goal, fail)?;
     let cells = cells(&file, fail)?;
     let plots =
@@ -1290,6 +1290,7 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
             }
         }
     }
+    check_body_clearance(&experiment, fail)?;
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",
@@ -1297,6 +1298,67 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
         ));
     }
     Ok(experiment)
+}
+
+/// The start and goal poses at least the vehicle's body radius (plus
+/// [`sensor::CONTACT_EPS`]) from every fixed obstacle at time 0, in every cell (a cell
+/// may sweep the body radius or the obstacles' velocity, which moves where an
+/// encounter's obstacle is at time 0); and a random field kept at least that far from
+/// them. Such a flight would start or end in contact.
+///
+/// A scene with jitter is checked as the file places it (with the file's velocities):
+/// its variants are drawn again until they keep the poses clear ([`crate::scene`]), so
+/// a cell whose obstacle, as written, would sit on the goal at time 0 may still fly
+/// (`moving.toml`'s head-on cell at 2 m/s).
+fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    let poses = [("start", experiment.start.position), ("goal", experiment.goal.position)];
+    let jittered = experiment.file.scene.jitter.is_some();
+    for (c, cell) in experiment.cells.iter().enumerate() {
+        let body = cell.vehicle.body_radius;
+        let contact = body + sensor::CONTACT_EPS;
+        let in_cell = if experiment.cells.len() > 1 {
+            {
+                let set: Vec<String> = cell.set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                format!(" in cell {c} (sweep {:?}: {})", cell.sweep, set.join(", "))
+            }
+        } else {
+            String::new()
+        };
+        for (i, (o, spec)) in experiment.obstacles.iter().zip(&experiment.motions).enumerate() {
+            let at = format!("scene.obstacles[{i}]");
+            let placed = if jittered { spec.at_time_zero(o, spec.velocity) } else { spec.place(o, cell).map(|p| p.0) };
+            let placed = placed.map_err(|e| fail(&at, e.to_string()))?;
+            for (what, p) in poses {
+                let d = placed.distance_to_point(p);
+                if d < contact {
+                    let message = if placed.contains(p) {
+                        format!("the {what} pose is inside this obstacle at time 0{in_cell}")
+                    } else {
+                        // To the nanometre (the contact tolerance), not to the ulp.
+                        let d = (d * 1e9).round() / 1e9;
+                        format!(
+                            "the {what} pose is {d} m from this obstacle at time 0{in_cell}, within the vehicle's \
+                             body radius of {body} m: the flight would begin or end in contact"
+                        )
+                    };
+                    return Err(fail(&at, message));
+                }
+            }
+        }
+        if let Some(field) = &experiment.file.scene.field
+            && field.keep_out < body
+        {
+            return Err(fail(
+                "scene.field.keep_out",
+                format!(
+                    "is {} m, below the vehicle's body radius of {body} m{in_cell}: a field obstacle could be \
+                     placed within the body radius of the start or goal pose",
+                    field.keep_out
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
@@ -1408,22 +1470,14 @@ fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result<MotionSpec
 
 type Fixed = (Vec<Obstacle>, Vec<MotionSpec>);
 
-fn obstacles(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<Fixed, ExperimentError> {
+fn obstacles(scene: &SceneFile, fail: &Fail<'_>) -> Result<Fixed, ExperimentError> {
     let mut obstacles = Vec::with_capacity(scene.obstacles.len());
     let mut motions = Vec::with_capacity(scene.obstacles.len());
     for (i, o) in scene.obstacles.iter().enumerate() {
         let at = format!("scene.obstacles[{i}]");
         let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
-        let spec = motion_spec(o, i, fail)?;
-        // Where it is at time 0 (an obstacle placed with `at` moves back along its
-        // velocity).
-        let at_zero = spec.at_time_zero(&built, spec.velocity).map_err(|e| fail(&at, e.to_string()))?;
-        for (what, p) in [("start", start), ("goal", goal)] {
-            if at_zero.contains(p.position) {
-                return Err(fail(&at, format!("the {what} pose is inside this obstacle at time 0")));
-            }
-        }
-        motions.push(spec);
+        // Clear of the start and goal poses in every cell: `check_body_clearance`.
+        motions.push(motion_spec(o, i, fail)?);
         obstacles.push(built);
     }
     if let Some(j) = &scene.jitter {

@@ -16,7 +16,8 @@ pub const JITTER_ATTEMPTS: usize = 100;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SceneError {
-    /// No jitter of the fixed obstacles kept start and goal outside them.
+    /// No jitter of the fixed obstacles kept start and goal outside them (by the body
+    /// radius).
     #[error(
         "no jitter of the fixed obstacles in {attempts} attempts keeps the start and goal poses outside them \
          (reduce scene.jitter or move the obstacles away from the poses)"
@@ -28,7 +29,8 @@ pub enum SceneError {
     /// The scene as written puts the start or goal pose inside an obstacle at time 0
     /// (an encounter's obstacle, moved back from its meeting time).
     #[error(
-        "the start or goal pose is inside an obstacle at time 0 (an obstacle placed with `at` is moved back along its velocity)"
+        "the start or goal pose is inside an obstacle, or within the vehicle's body radius of one, at time 0 \
+         (an obstacle placed with `at` is moved back along its velocity)"
     )]
     PoseInside,
     /// An obstacle or the random field could not be built.
@@ -61,6 +63,11 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut motions: Vec<sensor::Motion> = Vec::new();
     let (s, g) = (experiment.start.position, experiment.goal.position);
+    // Outside, and at least the body radius away (no flight begins or ends in contact).
+    let contact = cell.vehicle.body_radius + sensor::CONTACT_EPS;
+    let clear = |o: &Obstacle, p: DVec2| {
+        !o.contains(p) && (cell.vehicle.body_radius == 0.0 || o.distance_to_point(p) >= contact)
+    };
     let place = |placed: &[Obstacle], obstacles: &mut Vec<Obstacle>, motions: &mut Vec<sensor::Motion>| {
         obstacles.clear();
         motions.clear();
@@ -69,7 +76,7 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
             obstacles.push(o);
             motions.push(motion);
         }
-        Ok::<bool, SensorError>(obstacles.iter().all(|o| !o.contains(s) && !o.contains(g)))
+        Ok::<bool, SensorError>(obstacles.iter().all(|o| [s, g].iter().all(|p| clear(o, *p))))
     };
     let jitter = experiment.file.scene.jitter.filter(|_| jittered);
     match jitter {

@@ -95,7 +95,7 @@ pub fn path_deviation(log: &FlightLog, start_heading: f64, reference: &Path) -> 
             // An arc is no nearer than its circle: skip the exact (atan2) distance when
             // that bound cannot win. The minimum is the same number either way.
             if let Segment::Arc(a) = s
-                && ((q - a.circle.center).length() - a.circle.radius).abs() >= d
+                && a.circle_distance(q) >= d
             {
                 continue;
             }

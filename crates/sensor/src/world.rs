@@ -335,7 +335,9 @@ impl World {
     /// contact), metres. Static obstacles are measured exactly, moving ones to within
     /// [`crate::MOVING_TOLERANCE`] and never above the truth (see [`crate::swept_distance`]).
     /// A moving obstacle is only reported if it comes closer than `limit` (or than
-    /// the nearest static one): pass the smallest distance that still matters.
+    /// the nearest static one): pass the smallest distance that still matters (a
+    /// running minimum passed here is never lowered by a value above the truth, so
+    /// the minimum over many queries keeps the tolerance).
     pub fn swept_clearance(&self, segment: &Segment, t0: f64, speed: f64, limit: f64) -> Option<(ObstacleId, f64)> {
         let (lo, hi) = segment.aabb();
         let mut best = self.nearest_within(lo, hi, f64::INFINITY, |o| o.distance_to_segment(segment));

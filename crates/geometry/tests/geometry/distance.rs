@@ -14,7 +14,7 @@ fn segment() -> impl Strategy<Value = Segment> {
             |(x, y, r, h, sweep, left)| {
                 let turn = if left { Turn::Left } else { Turn::Right };
                 let circle = DirectedCircle::new(DVec2::new(x, y), r, turn).unwrap();
-                Segment::Arc(Arc { circle, start_direction: direction(h), sweep })
+                Segment::Arc(Arc::new(circle, direction(h), sweep))
             }
         ),
     ]
@@ -109,7 +109,7 @@ fn crossing_segments_have_distance_zero() {
     assert_eq!(a.distance_to_line(&b), 0.0);
     // An arc through a segment.
     let circle = DirectedCircle::new(DVec2::ZERO, 1.0, Turn::Left).unwrap();
-    let arc = Arc { circle, start_direction: DVec2::Y, sweep: 1.0 };
+    let arc = Arc::new(circle, DVec2::Y, 1.0);
     let through = Line::between(DVec2::new(0.5, 0.3), DVec2::new(1.5, 0.3)).unwrap();
     assert_eq!(arc.distance_to_line(&through), 0.0);
     // Parallel, apart by 0.5.

@@ -6,6 +6,7 @@ mod cross_check;
 mod degenerate;
 mod distance;
 mod fit;
+mod large_arc;
 mod properties;
 
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};

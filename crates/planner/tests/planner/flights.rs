@@ -170,7 +170,7 @@ fn arc_then_line() -> geometry::Path {
     use geometry::{Arc, DirectedCircle, Line, Segment};
     let r = 5.0;
     let circle = DirectedCircle::through(DVec2::ZERO, DVec2::X, r, Turn::Left);
-    let arc = Arc { circle, start_direction: DVec2::X, sweep: 0.07 / r };
+    let arc = Arc::new(circle, DVec2::X, 0.07 / r);
     let end = geometry::Path::new(0.0, [Segment::Arc(arc)]).end_pose().unwrap();
     let line = Line { start: end.position, direction: end.direction(), length: 10.0 };
     geometry::Path::new(0.0, [Segment::Arc(arc), Segment::Line(line)])

@@ -118,6 +118,33 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "goal pose is inside",
             true,
         ),
+        (
+            // 0.5 m from the obstacle's edge (centre (0, 4.5), radius 4), body 0.8 m.
+            "start within the body radius",
+            BASE.replace("center = [30.0, 3.0]", "center = [0.0, 4.5]") + "\n[vehicle]\nbody_radius = 0.8\n",
+            "the start pose is 0.5 m from this obstacle at time 0, within the vehicle's body radius of 0.8 m",
+            true,
+        ),
+        (
+            "goal within a swept body radius",
+            BASE.replace("center = [30.0, 3.0]", "center = [60.0, -4.7]")
+                + "\n[[sweep]]\nname = \"b\"\nbody_radius = [0.0, 1.0]\n",
+            "goal pose is 0.7 m from this obstacle at time 0 in cell 1 (sweep \"b\": body_radius = 1)",
+            true,
+        ),
+        (
+            "encounter's obstacle over the start at time 0",
+            BASE.replace("center = [30.0, 3.0]", "center = [30.0, 3.0]\nvelocity = [1.0, 0.0]\nat = 28.0")
+                + "\n[[sweep]]\nname = \"v\"\nobstacle_speed = [0.0, 1.1]\n",
+            "the start pose is inside this obstacle at time 0 in cell 1",
+            true,
+        ),
+        (
+            "field kept out by less than the body",
+            with(&format!("{FIELD}keep_out = 0.5\n[vehicle]\nbody_radius = 0.6")),
+            "scene.field.keep_out",
+            true,
+        ),
         ("jitter scale of 1.5", with("[scene.jitter]\nscale = 1.5"), "scene.jitter.scale", true),
         (
             "field that cannot be placed",

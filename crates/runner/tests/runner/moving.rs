@@ -96,3 +96,48 @@ fn straight_encounters_match_the_analytic_closest_approach() {
         }
     }
 }
+
+/// Regression (issue 28): at r = 9 m and 4.5 m `vo`'s straight candidate was 1.4e-17
+/// 1/m, flown as an arc of radius 7e16 m through its far centre: 114 of these 120
+/// episodes had a tick that moved the vehicle more than its step, by up to 2.07 m,
+/// and some reported collisions with an obstacle 13 m away. Every tick of every
+/// episode must move the vehicle at most `v dt (1 + 1e-9)`.
+#[test]
+fn vo_never_jumps_at_turning_radii_whose_curvature_grid_rounds() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/moving.toml")).unwrap();
+    assert!(text.contains("turn_radius = 5.0\n"));
+    let dir = tempfile::tempdir().unwrap();
+    let (mut episodes, mut ticks) = (0, 0);
+    for r in ["9.0", "4.5"] {
+        let file = dir.path().join(format!("moving_r{r}.toml"));
+        std::fs::write(&file, text.replace("turn_radius = 5.0\n", &format!("turn_radius = {r}\n"))).unwrap();
+        let experiment = Experiment::load(&file).unwrap();
+        // Six cells: one of each encounter, at a moving obstacle's speed.
+        for cell in [2, 10, 18, 26, 34, 37] {
+            let c = &experiment.cells[cell];
+            assert!(c.obstacle_speed.is_some_and(|s| s > 0.0), "cell {cell} moves");
+            let planner = c.planners.iter().position(|p| p.name == "vo, fan").unwrap();
+            let step = c.vehicle.speed / c.sensor_rate;
+            for seed in 0..10 {
+                let id = runner::sweep::EpisodeId { id: 0, cell, planner, seed };
+                let replay = runner::replay::replay(&experiment, id, true, None).unwrap();
+                let mut last = experiment.start.position;
+                for t in &replay.ticks {
+                    let moved = t.pose.position.distance(last);
+                    assert!(
+                        moved <= step * (1.0 + 1e-9),
+                        "r = {r}, cell {cell}, seed {seed}: {moved} m in the tick to t = {}",
+                        t.time
+                    );
+                    last = t.pose.position;
+                }
+                let end = replay.episode.log.end.position.distance(last);
+                assert!(end <= step * (1.0 + 1e-9), "r = {r}, cell {cell}, seed {seed}: {end} m to the end");
+                episodes += 1;
+                ticks += replay.ticks.len();
+            }
+        }
+    }
+    println!("{episodes} vo episodes at r = 9 and 4.5 m, {ticks} ticks: none moves more than v dt (1 + 1e-9)");
+}

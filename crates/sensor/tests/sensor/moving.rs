@@ -30,7 +30,7 @@ fn random_piece(rng: &mut ChaCha8Rng, start: DVec2, length: f64) -> Segment {
         let radius = rng.random_range(0.3..20.0);
         let turn = if rng.random_bool(0.5) { Turn::Left } else { Turn::Right };
         let circle = DirectedCircle::through(start, start_direction, radius, turn);
-        Segment::Arc(Arc { circle, start_direction, sweep: (length / radius).min(6.2) })
+        Segment::Arc(Arc::new(circle, start_direction, (length / radius).min(6.2)))
     }
 }
 

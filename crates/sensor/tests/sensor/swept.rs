@@ -18,7 +18,7 @@ fn segment(origin: DVec2) -> impl Strategy<Value = Segment> {
             let turn = if left { Turn::Left } else { Turn::Right };
             let start_direction = direction(h);
             let circle = DirectedCircle::through(origin, start_direction, r, turn);
-            Segment::Arc(Arc { circle, start_direction, sweep })
+            Segment::Arc(Arc::new(circle, start_direction, sweep))
         }),
     ]
 }
@@ -77,7 +77,7 @@ fn thin_corner_is_not_stepped_over() {
             .unwrap();
     let world = World::new(vec![corner]);
     let circle = DirectedCircle::new(DVec2::ZERO, 10.0, Turn::Left).unwrap();
-    let arc = Segment::Arc(Arc { circle, start_direction: DVec2::Y, sweep: std::f64::consts::PI });
+    let arc = Segment::Arc(Arc::new(circle, DVec2::Y, std::f64::consts::PI));
     assert!(world.segment_collision(&arc, 0.0).is_some());
     let (_, d) = world.segment_clearance(&arc).unwrap();
     assert_eq!(d, 0.0);
