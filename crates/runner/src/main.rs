@@ -1,6 +1,6 @@
 //! The `runner` command line.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -14,6 +14,14 @@ use runner::report::RunInfo;
 use runner::shard::{self, ShardSpec};
 use runner::sweep::{self, EpisodeId, Totals, Writers};
 use runner::{output, replay, report, resume, scene};
+
+/// `println!` that fails instead of panicking when standard output is closed (a
+/// broken pipe ends the program quietly, as Unix tools do: see [`main`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(run_failed)?
+    };
+}
 
 #[derive(Parser, Debug)]
 #[command(
@@ -167,11 +175,20 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader went away (`runner plan ... | head -1`): nothing is left to say to it.
+        Err(f) if is_broken_pipe(&f.error) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("runner: {:#}", f.error);
             ExitCode::from(f.code)
         }
     }
+}
+
+/// Whether `error` is, at bottom, a write to a closed pipe.
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error
+        .chain()
+        .any(|e| e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 fn load(path: &Path) -> Result<Experiment, Failure> {
@@ -184,17 +201,17 @@ fn plan(path: &Path) -> Result<(), Failure> {
     let world = scene::world(&experiment, cell, experiment.file.seeds.start, false).map_err(bad_input)?;
     let path = sweep::known_path(&world, experiment.start, experiment.goal, cell)
         .ok_or_else(|| run_failed(anyhow::anyhow!("no known-map path exists for this scene")))?;
-    println!("length={}", path.length());
+    out!("length={}", path.length());
     for s in path.segments() {
         match s {
             Segment::Line(l) => {
                 let e = l.end();
-                println!("line from=({},{}) to=({},{}) length={}", l.start.x, l.start.y, e.x, e.y, l.length);
+                out!("line from=({},{}) to=({},{}) length={}", l.start.x, l.start.y, e.x, e.y, l.length);
             }
             Segment::Arc(a) => {
                 let (p, q) = (a.start(), a.end());
                 let c = a.circle;
-                println!(
+                out!(
                     "arc from=({},{}) to=({},{}) center=({},{}) radius={} turn={} sweep={} length={}",
                     p.x,
                     p.y,
@@ -252,7 +269,7 @@ fn fly(args: &FlyArgs) -> Result<(), Failure> {
     let frame_dt = args.gif.as_ref().map(|_| args.frame_dt);
     let r = replay::replay(&experiment, id, jittered, frame_dt).map_err(bad_input)?;
     for (column, value) in r.episode.record.fields() {
-        println!("{column}={value}");
+        out!("{column}={value}");
     }
     if let Some(file) = &args.trace {
         replay::write_trace(file, &r).map_err(run_failed)?;
@@ -315,7 +332,7 @@ fn check(
         );
         return Ok(());
     }
-    print!("{}", runner::check::table(&all));
+    write!(std::io::stdout().lock(), "{}", runner::check::table(&all)).map_err(run_failed)?;
     Err(run_failed(anyhow::anyhow!(
         "{} values moved; if the change is meant to move them, run scripts/update-results.sh and commit the results with the reason",
         all.len()
@@ -430,13 +447,14 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     }
     if cli.dry_run {
         let shard = cli.shard.map_or(String::new(), |s| format!(" shard {s}:"));
-        println!(
-            "{}:{shard} episodes {}..{} of {} ({} cells)",
+        let cells = experiment.cells.len();
+        out!(
+            "{}:{shard} episodes {}..{} of {} ({cells} {})",
             experiment.file.name,
             ids.start,
             ids.end,
             experiment.episode_count(),
-            experiment.cells.len()
+            if cells == 1 { "cell" } else { "cells" }
         );
         return Ok(());
     }

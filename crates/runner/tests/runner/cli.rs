@@ -133,3 +133,36 @@ fn check_passes_on_fresh_results_and_names_a_moved_episode() {
     let row: Vec<&str> = moved[0].split_whitespace().collect();
     assert_eq!((row[0], row[1], row[2], row[4]), ("small", cell.as_str(), seed.as_str(), "replans"), "{table}");
 }
+
+/// A reader that goes away early (`runner fly ... | head -1`) ends the program quietly
+/// with exit 0, as Unix tools do, not with Rust's broken-pipe panic.
+#[test]
+fn a_closed_standard_output_ends_quietly() {
+    let fig6 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/fig6.toml");
+    for args in [&["fly"][..], &["plan"][..]] {
+        let mut child = runner()
+            .args(args)
+            .arg(&fig6)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Close the read end before the child has loaded its experiment.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+    }
+}
+
+/// `--dry-run` counts one cell as one cell.
+#[test]
+fn dry_run_says_cell_or_cells() {
+    let fig8 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/fig8.toml");
+    let one = runner().arg(&fig8).arg("--dry-run").output().unwrap();
+    let text = String::from_utf8_lossy(&one.stdout);
+    assert!(one.status.success() && text.trim_end().ends_with("(1 cell)"), "{text}");
+    let many = runner().arg(data("small.toml")).arg("--dry-run").output().unwrap();
+    assert!(String::from_utf8_lossy(&many.stdout).contains("(4 cells)"));
+}
