@@ -15,9 +15,8 @@ use rand::Rng;
 use sensor::{RangeSensor, SensorConfig, World};
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
-use crate::interface::{Begin, Decision, Observation, Planner};
+use crate::interface::{Begin, Decision, Observation, PlanEvent, Planner};
 use crate::names::Named;
-use crate::online::ReplanEvent;
 
 /// The vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -275,8 +274,8 @@ pub struct FlightLog {
     pub metrics: Metrics,
     /// The flown path, piece by piece.
     pub flown: Vec<Flown>,
-    /// Every replan, with its estimate and avoidance circles.
-    pub replans: Vec<ReplanEvent>,
+    /// Every replan the planner reported, with its avoidance circles and what made it.
+    pub replans: Vec<PlanEvent>,
     /// Every path the planner handed the flight loop, the first one at time 0.
     pub plans: Vec<PlannedPath>,
     /// The final pose.
@@ -297,9 +296,9 @@ impl FlightLog {
         out
     }
 
-    /// Every estimate circle made, in order.
+    /// Every estimate circle replanned around, in order.
     pub fn estimates(&self) -> impl Iterator<Item = Circle> + '_ {
-        self.replans.iter().map(|r| r.estimate.circle)
+        self.replans.iter().filter_map(|r| r.note.map(|n| n.estimate))
     }
 }
 

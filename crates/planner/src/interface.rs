@@ -4,13 +4,12 @@
 //! at each sensor tick, it gives it an [`Observation`] (time, pose, the sensor's hits and
 //! the turn flown during the last tick) and flies what the planner answers for one tick
 //! ([`Decision`]): keep doing what it does, follow a new path, turn at the full rate, or
-//! steer at a curvature `k` with `|k| <= 1/r`. The planner reports its counters and, for
-//! traces, a note on what it did. The loop knows no planner by name.
+//! steer at a curvature `k` with `|k| <= 1/r`. The planner reports its counters, the
+//! plans it made on the way ([`PlanEvent`]) and, for traces, a note on what it did. The
+//! loop knows no planner by name, and this module imports none.
 
 use geometry::{Circle, Path, Pose, Turn};
 use sensor::Reading;
-
-use crate::online::ReplanEvent;
 
 /// What the planner sees at one tick.
 #[derive(Debug, Clone, Copy)]
@@ -72,6 +71,34 @@ pub struct TickNote {
     pub avoidance_radius: Option<f64>,
 }
 
+/// A plan a planner made during the flight (a replan), for the flight log, plots,
+/// traces and replays: what every planner can say of one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanEvent {
+    /// When, seconds.
+    pub time: f64,
+    /// Where the vehicle was.
+    pub pose: Pose,
+    /// Every circle the plan keeps out of, as used (empty if it plans otherwise).
+    pub avoided: Vec<Circle>,
+    /// Whether a path was found.
+    pub found: bool,
+    /// What made it replan, if the planner says.
+    pub note: Option<EventNote>,
+}
+
+/// What made a planner replan: the obstacle estimate it planned around.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventNote {
+    /// The estimated obstacle.
+    pub estimate: Circle,
+    /// The track of sensor hits the estimate came from, if the planner keeps tracks.
+    pub track: Option<u32>,
+    /// Whether the estimate is a circle fitted to the hits (a circumcircle or a least
+    /// squares fit) rather than the smallest circle enclosing them.
+    pub fitted: bool,
+}
+
 /// An avoidance planner the flight loop can fly.
 ///
 /// A planner is made for one episode (it may keep any state) and must allocate nothing
@@ -92,8 +119,9 @@ pub trait Planner {
     /// Its counters so far.
     fn counters(&self) -> Counters;
 
-    /// Its replans so far, with their estimates (for plots; empty if it has none).
-    fn events(&self) -> &[ReplanEvent] {
+    /// The plans it made so far after the first, in order (for logs and plots; empty
+    /// if it reports none).
+    fn events(&self) -> &[PlanEvent] {
         &[]
     }
 

@@ -44,12 +44,11 @@ pub use flight::{
 };
 pub use grid_planner::{GridConfig, GridPlanner};
 pub use hybrid_astar::{HybridAStar, HybridConfig};
-pub use interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
+pub use interface::{Begin, Counters, Decision, EventNote, Observation, PlanEvent, Planner, TickNote};
 pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
 pub use online::{
-    GUARD_MARGIN, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction,
-    ReplanEvent, VELOCITY_REPLAN,
+    Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction, VELOCITY_REPLAN,
 };
 pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
 pub use velocity::{
@@ -63,4 +62,4 @@ pub use vo::{CANDIDATES, VoConfig, VoPlanner};
 #[cfg(feature = "serde")]
 #[doc(hidden)]
 pub use serde;
-pub use tangent_graph::{TOUCH_EPS, TangentGraph, avoidance_circles};
+pub use tangent_graph::{GUARD_MARGIN, TOUCH_EPS, TangentGraph, avoidance_circles, shrunk_avoidance};

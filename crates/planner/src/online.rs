@@ -11,16 +11,12 @@
 use geometry::{Circle, DVec2, Pose, Turn};
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
-use crate::estimator::{Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
-use crate::interface::Decision;
+use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
+use crate::interface::{Decision, EventNote, PlanEvent};
 use crate::names::Named;
 use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
-use crate::tangent_graph::TangentGraph;
+use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 use crate::velocity::{CentreSums, RateModel, RateWindow, TickFit, track_velocity};
-
-/// How far outside an avoidance circle the vehicle is put when its inflation
-/// shrinks, and by how much the goal guard clears a goal circle, metres.
-pub const GUARD_MARGIN: f64 = 1e-3;
 
 /// An estimate's centre counts as on the heading line when the sine of its bearing
 /// from the heading is below this (SPEC §3.3 step 6): there the side it lies on is
@@ -177,23 +173,6 @@ enum Plan {
     Retry,
 }
 
-/// One replan, for the flight log.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReplanEvent {
-    /// When, seconds.
-    pub time: f64,
-    /// Where the vehicle was.
-    pub pose: Pose,
-    /// The estimate planned around.
-    pub estimate: Estimate,
-    /// The track it came from.
-    pub track: u32,
-    /// Every avoidance circle of the plan, as used (after inflation rules).
-    pub avoidance: Vec<Circle>,
-    /// Whether a path was found.
-    pub feasible: bool,
-}
-
 /// The online planner's state in one episode.
 #[derive(Debug)]
 pub struct OnlinePlanner {
@@ -213,7 +192,9 @@ pub struct OnlinePlanner {
     replans: u32,
     infeasible: u32,
     detections: u32,
-    events: Vec<ReplanEvent>,
+    events: Vec<PlanEvent>,
+    /// The estimate of each of `events`, whole (the events carry its circle).
+    event_estimates: Vec<Estimate>,
     /// With prediction: the velocity of each circle of `planned` and when it was
     /// planned (a detection is inside a moving circle where it is now).
     planned_velocity: Vec<DVec2>,
@@ -255,6 +236,7 @@ impl OnlinePlanner {
             infeasible: 0,
             detections: 0,
             events: Vec::new(),
+            event_estimates: Vec::new(),
             planned_velocity: Vec::new(),
             planned_at: 0.0,
             velocity: DVec2::ZERO,
@@ -316,8 +298,14 @@ impl OnlinePlanner {
     }
 
     /// Every replan so far.
-    pub fn events(&self) -> &[ReplanEvent] {
+    pub fn events(&self) -> &[PlanEvent] {
         &self.events
+    }
+
+    /// The estimate of each replan of [`OnlinePlanner::events`], whole: its core and
+    /// the rule that made it.
+    pub fn event_estimates(&self) -> &[Estimate] {
+        &self.event_estimates
     }
 
     /// The active track.
@@ -519,14 +507,7 @@ impl OnlinePlanner {
     /// less so that the vehicle is just outside; `None` if the vehicle is inside the
     /// estimate itself.
     fn avoidance(&self, e: &Estimate, x: DVec2) -> Option<Circle> {
-        let d = e.circle.center.distance(x);
-        let full = e.circle.radius + self.config.clearance;
-        if d >= full + GUARD_MARGIN {
-            return Some(Circle::new(e.circle.center, full));
-        }
-        // Shrunk to leave the vehicle 1e-3 m outside, never below R; inside R there is
-        // no plan.
-        (d >= e.circle.radius).then(|| Circle::new(e.circle.center, (d - GUARD_MARGIN).max(e.circle.radius)))
+        shrunk_avoidance(e.circle.center, e.circle.radius + self.config.clearance, e.circle.radius, x)
     }
 
     fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, why: Plan) -> Decision {
@@ -598,14 +579,15 @@ impl OnlinePlanner {
             if plan.is_none() {
                 self.infeasible += 1;
             }
-            self.events.push(ReplanEvent {
+            let fitted = e.core_kind != CoreKind::Enclosing;
+            self.events.push(PlanEvent {
                 time: now,
                 pose,
-                estimate: e,
-                track,
-                avoidance: self.avoid.clone(),
-                feasible: plan.is_some(),
+                avoided: self.avoid.clone(),
+                found: plan.is_some(),
+                note: Some(EventNote { estimate: e.circle, track: Some(track), fitted }),
             });
+            self.event_estimates.push(e);
         }
         match plan {
             Some(path) => {

@@ -18,9 +18,9 @@ use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
 use crate::grid_planner::{GridConfig, GridPlanner, true_map};
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
-use crate::interface::{Begin, Counters, Decision, Observation, Planner, TickNote};
+use crate::interface::{Begin, Counters, Decision, Observation, PlanEvent, Planner, TickNote};
 use crate::occupancy::OccupancyGrid;
-use crate::online::{OnlineConfig, OnlinePlanner, ReplanEvent};
+use crate::online::{OnlineConfig, OnlinePlanner};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
 
 /// Which built-in planner flies an episode, and its parameters.
@@ -161,7 +161,7 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
         (**self).counters()
     }
 
-    fn events(&self) -> &[ReplanEvent] {
+    fn events(&self) -> &[PlanEvent] {
         (**self).events()
     }
 
@@ -297,7 +297,7 @@ impl Planner for OnlinePlanner {
         }
     }
 
-    fn events(&self) -> &[ReplanEvent] {
+    fn events(&self) -> &[PlanEvent] {
         OnlinePlanner::events(self)
     }
 

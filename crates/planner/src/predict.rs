@@ -25,8 +25,7 @@
 use geometry::{Circle, DVec2, Path, Pose};
 use sensor::{Motion, Obstacle, swept_distance};
 
-use crate::online::GUARD_MARGIN;
-use crate::tangent_graph::TangentGraph;
+use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 
 /// Passing-time iterations per search.
 pub const ITERATIONS: usize = 6;
@@ -111,17 +110,6 @@ fn passing_time(path: &Path, speed: f64, m: &MovingCircle) -> f64 {
     best.1
 }
 
-/// The avoidance circle of `c` (radius `radius`) for a vehicle at `x`: shrunk to leave
-/// it just outside, `None` if it is inside `core` metres of the centre.
-fn around(center: DVec2, radius: f64, core: f64, x: DVec2) -> Option<Circle> {
-    let d = center.distance(x);
-    if d >= radius + GUARD_MARGIN {
-        Some(Circle::new(center, radius))
-    } else {
-        (d >= core).then(|| Circle::new(center, (d - GUARD_MARGIN).max(core)))
-    }
-}
-
 /// A plan from `pose` (now) to `goal` around the static avoidance circles `statics`
 /// and the `movers` (radii as estimated; `clearance` is added as the rule says), or
 /// `None` (see the module doc). `circles` is a scratch buffer.
@@ -154,7 +142,7 @@ pub fn plan_moving(
             for ((m, &tau), &inflate) in movers.iter().zip(&times).zip(&inflation) {
                 let center = m.circle.center + m.velocity * tau;
                 let radius = (m.circle.radius + inflate).max(r);
-                if let Some(c) = around(center, radius, m.circle.radius, pose.position) {
+                if let Some(c) = shrunk_avoidance(center, radius, m.circle.radius, pose.position) {
                     circles.push(c);
                 }
             }

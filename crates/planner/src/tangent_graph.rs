@@ -446,3 +446,21 @@ impl TangentGraph {
 pub fn avoidance_circles(obstacles: impl IntoIterator<Item = Circle>, clearance: f64, turn_radius: f64) -> Vec<Circle> {
     obstacles.into_iter().map(|c| Circle::new(c.center, (c.radius + clearance).max(turn_radius))).collect()
 }
+
+/// How far outside an avoidance circle the vehicle is put when its inflation
+/// shrinks, and by how much the goal guard clears a goal circle, metres.
+pub const GUARD_MARGIN: f64 = 1e-3;
+
+/// The avoidance circle about `center` of `radius` metres for a vehicle at `x`: whole
+/// when the vehicle is at least [`GUARD_MARGIN`] outside it, else shrunk to leave the
+/// vehicle that far outside but never below `core` metres (the obstacle itself);
+/// `None` when the vehicle is within `core` of the centre (no plan can start there).
+/// The one rule the online planner's estimates and the predictive plan's movers share.
+pub fn shrunk_avoidance(center: DVec2, radius: f64, core: f64, x: DVec2) -> Option<Circle> {
+    let d = center.distance(x);
+    if d >= radius + GUARD_MARGIN {
+        Some(Circle::new(center, radius))
+    } else {
+        (d >= core).then(|| Circle::new(center, (d - GUARD_MARGIN).max(core)))
+    }
+}

@@ -494,7 +494,7 @@ pub struct Animation<'a> {
     /// Detections, with their times.
     pub detections: &'a [(f64, DVec2)],
     /// The replans, with the times their estimates were made.
-    pub replans: &'a [planner::ReplanEvent],
+    pub replans: &'a [planner::PlanEvent],
     /// The planned paths, with the times they were made.
     pub plans: &'a [planner::PlannedPath],
     /// The frames.
@@ -543,7 +543,8 @@ fn draw_frame<'a, 'b: 'a>(
     let t = frame.time;
     draw_obstacles(chart, a.scene.world, false, frame.time)?;
     let colour = PALETTE[0];
-    let estimates: Vec<Circle> = a.replans.iter().filter(|e| e.time <= t).map(|e| e.estimate.circle).collect();
+    let estimates: Vec<Circle> =
+        a.replans.iter().filter(|e| e.time <= t).filter_map(|e| e.note.map(|n| n.estimate)).collect();
     draw_estimates(chart, &estimates, colour, true, false)?;
     if let Some(plan) = a.plans.iter().rev().find(|p| p.time <= t).map(|p| &p.path) {
         let thin = ShapeStyle { color: colour.mix(0.5), filled: false, stroke_width: 1 };

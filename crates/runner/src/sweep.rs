@@ -141,8 +141,7 @@ fn record(
         flight_time: Num(m.flight_time),
         path_deviation: Num(reference.map_or(f64::NAN, |r| path_deviation(log, experiment.start.heading, r))),
         sweep: cell.sweep.clone(),
-        fitted_estimates: log.replans.iter().filter(|r| r.estimate.core_kind != planner::CoreKind::Enclosing).count()
-            as u32,
+        fitted_estimates: log.replans.iter().filter(|r| r.note.is_some_and(|n| n.fitted)).count() as u32,
         obstacle_speed: experiment.is_moving().then(|| Num(world.max_speed())),
     }
 }

@@ -3,8 +3,8 @@
 
 use geometry::{DVec2, Pose, Turn};
 use planner::{
-    CoreKind, EstimatorConfig, Fit, Flight, FlightConfig, FlightLog, GUARD_MARGIN, OnlineConfig, Outcome,
-    PlannerChoice, Vehicle, fly,
+    EstimatorConfig, Fit, Flight, FlightConfig, FlightLog, GUARD_MARGIN, OnlineConfig, Outcome, PlannerChoice, Vehicle,
+    fly,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -42,10 +42,10 @@ fn fly_checked(world: &World, config: FlightConfig) -> FlightLog {
     let mut seen = 0;
     while flight.step(&mut rng).is_none() {
         let planner = flight.planner();
-        for event in &planner.events()[seen..] {
-            let e = event.estimate;
+        for (event, e) in planner.events()[seen..].iter().zip(&planner.event_estimates()[seen..]) {
+            let e = *e;
             assert!(e.contains_all(&planner.track().points), "estimate misses a track point at t = {}", event.time);
-            for c in &event.avoidance {
+            for c in &event.avoided {
                 assert!(
                     c.center.distance(event.pose.position) >= c.radius + GUARD_MARGIN * 0.5,
                     "vehicle inside an avoidance circle at t = {}",
@@ -104,12 +104,14 @@ fn round_obstacle_third_estimate_is_the_obstacle() {
     let estimator = EstimatorConfig { fit: Fit::Circumcircle, ..EstimatorConfig::default() };
     let log = fly_checked(&world, config(5.0, 15.0, estimator));
     assert_eq!(log.outcome, Outcome::Success, "{:?}", log.metrics);
-    let first = log.replans.iter().position(|e| e.estimate.core_kind == CoreKind::Circumcircle);
+    // With `fit = "circumcircle"`, a fitted estimate is a circumcircle.
+    let note = |i: usize| log.replans[i].note.expect("the online planner says what it planned around");
+    let first = (0..log.replans.len()).find(|&i| note(i).fitted);
     let i = first.expect("a circumcircle estimate is made");
-    let e = log.replans[i].estimate;
-    assert!(e.circle.center.distance(center) < 1e-6, "{:?}", e.circle);
-    assert!((e.circle.radius - radius).abs() < 1e-6);
-    assert!(log.replans[i + 1..].iter().all(|later| later.track != log.replans[i].track), "a replan followed it");
+    let e = note(i).estimate;
+    assert!(e.center.distance(center) < 1e-6, "{e:?}");
+    assert!((e.radius - radius).abs() < 1e-6);
+    assert!((i + 1..log.replans.len()).all(|later| note(later).track != note(i).track), "a replan followed it");
 }
 
 #[test]
