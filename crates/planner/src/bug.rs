@@ -33,6 +33,7 @@
 use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
 use crate::clear_run::{clear_run, curvature_grid};
+use crate::describe::{Description, Key, Needs, SENSING_KEYS};
 use crate::error::{ConfigError, ConfigField, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 
@@ -46,6 +47,19 @@ const LEAVE_EVERY: u32 = 4;
 const PROGRESS: f64 = 0.5;
 /// Curvatures the safety filter tries, evenly over `[-1/r, 1/r]`.
 const CANDIDATES: u32 = 21;
+
+/// Boundary following.
+pub(crate) const DESCRIPTION: Description = Description {
+    name: "bug",
+    summary: "boundary following at a bounded turn rate, with a safety filter (needs a fan)",
+    keys: &[
+        SENSING_KEYS[0],
+        SENSING_KEYS[1],
+        SENSING_KEYS[2],
+        Key { name: "standoff", unit: "m", what: "the distance held to the boundary" },
+    ],
+    needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
+};
 
 /// The boundary follower's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -13,6 +13,7 @@ use geometry::{DVec2, Path, Pose, Segment, Turn, direction};
 use sensor::{SensorConfig, World};
 
 use crate::clear_run::clear_run;
+use crate::describe::{self, Description, Needs, SENSING_KEYS};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
@@ -55,6 +56,29 @@ fn free_run(grid: &OccupancyGrid, pose: Pose, escape: Escape, turn_radius: f64, 
     let hit = |p: DVec2| if inside { grid.occupied(p) } else { grid.blocked(p) };
     clear_run(&Segment::constant_curvature(pose, k, horizon), horizon, grid.resolution() * 0.5, hit)
 }
+
+/// The occupancy grid planner.
+pub(crate) const GRID: Description = Description {
+    name: "grid",
+    summary: "an occupancy grid from every ray, hybrid A* with Dubins shots, replanned when the path ahead is hit",
+    keys: &[
+        SENSING_KEYS[0],
+        SENSING_KEYS[1],
+        SENSING_KEYS[2],
+        describe::CLEARANCE,
+        describe::RESOLUTION,
+        describe::NODE_LIMIT,
+    ],
+    needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
+};
+
+/// Hybrid A* on the true map rasterised: the second reference.
+pub(crate) const KNOWN_GRID: Description = Description {
+    name: "known_grid",
+    summary: "hybrid A* on the true map rasterised (a reference; static scenes only)",
+    keys: &[describe::CLEARANCE, describe::RESOLUTION, describe::NODE_LIMIT],
+    needs: Needs { senses: false, knows_map: true, range_rates: false, moving: false },
+};
 
 /// The grid planner's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -16,6 +16,7 @@
 
 mod bug;
 mod clear_run;
+pub mod describe;
 mod error;
 mod estimator;
 mod flight;

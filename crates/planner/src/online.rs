@@ -10,6 +10,7 @@
 
 use geometry::{Circle, DVec2, Pose, Turn};
 
+use crate::describe::{self, Description, Key, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
 use crate::interface::{Decision, EventNote, PlanEvent};
@@ -17,6 +18,57 @@ use crate::names::Named;
 use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 use crate::velocity::{CentreSums, RateModel, RateWindow, TickFit, track_velocity};
+
+/// `R1`.
+const R1: Key = Key { name: "r1", unit: "m", what: "the first estimate's radius (fixed: every estimate's)" };
+/// The online planner's keys after the sensor's, fixed and growing alike.
+const TRACKING: [Key; 5] = [
+    Key { name: "fit", unit: "", what: "none, circumcircle or least_squares" },
+    Key { name: "memory", unit: "", what: "current or all: which estimates a replan avoids" },
+    Key { name: "track_timeout", unit: "s", what: "T: hits this far apart in time start a new track" },
+    describe::CLEARANCE,
+    Key { name: "track_gate", unit: "m", what: "hits this far from the track start a new one (off when absent)" },
+];
+
+/// The paper's planner (SPEC §3.3), and with `prediction` the predictive one.
+pub(crate) const ONLINE: Description = Description {
+    name: "online",
+    summary: "the paper's online planner: tracks, growing circle estimates, Dubins replans",
+    keys: &[
+        describe::SENSING_KEYS[0],
+        describe::SENSING_KEYS[1],
+        describe::SENSING_KEYS[2],
+        describe::RANGE_RATE,
+        R1,
+        Key { name: "growth", unit: "", what: "R2 / R1: how an estimate grows when the obstacle is seen again" },
+        Key { name: "r_max", unit: "m", what: "the largest estimate" },
+        TRACKING[0],
+        TRACKING[1],
+        TRACKING[2],
+        TRACKING[3],
+        TRACKING[4],
+        Key { name: "prediction", unit: "", what: "none (the paper) or constant_velocity" },
+    ],
+    needs: Needs { senses: true, knows_map: false, range_rates: true, moving: true },
+};
+
+/// The fixed-radius baseline: the online planner with one radius, `r1`.
+pub(crate) const FIXED: Description = Description {
+    name: "fixed",
+    summary: "the online planner with one fixed estimate radius r1 (no growth)",
+    keys: &[
+        describe::SENSING_KEYS[0],
+        describe::SENSING_KEYS[1],
+        describe::SENSING_KEYS[2],
+        R1,
+        TRACKING[0],
+        TRACKING[1],
+        TRACKING[2],
+        TRACKING[3],
+        TRACKING[4],
+    ],
+    needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
+};
 
 /// An estimate's centre counts as on the heading line when the sine of its bearing
 /// from the heading is below this (SPEC §3.3 step 6): there the side it lies on is

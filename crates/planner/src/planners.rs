@@ -14,6 +14,7 @@ use rand::Rng;
 use sensor::{SensorConfig, World};
 
 use crate::bug::{BugConfig, BugPlanner};
+use crate::describe::{self, Description, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
 use crate::grid_planner::{GridConfig, GridPlanner, true_map};
@@ -92,6 +93,23 @@ impl PlannerChoice {
         }
     }
 }
+
+/// The known-map planner: the tangent graph on the true enclosing circles (on a moving
+/// scene, the clairvoyant plan).
+pub(crate) const KNOWN: Description = Description {
+    name: "known",
+    summary: "the known-map tangent-graph planner on the true enclosing circles (a reference)",
+    keys: &[describe::CLEARANCE],
+    needs: Needs { senses: false, knows_map: true, range_rates: false, moving: true },
+};
+
+/// The obstacle-free Dubins path, never replanned.
+pub(crate) const DIRECT: Description = Description {
+    name: "direct",
+    summary: "the obstacle-free Dubins path, never replanned (the floor)",
+    keys: &[],
+    needs: Needs { senses: false, knows_map: false, range_rates: false, moving: true },
+};
 
 /// Everything an episode needs besides the world and the poses.
 #[derive(Debug, Clone, Copy, PartialEq)]

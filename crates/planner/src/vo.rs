@@ -18,9 +18,27 @@
 use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_circle, wrap_pi};
 
 use crate::clear_run::curvature_grid;
+use crate::describe::{self, Description, Key, Needs, SENSING_KEYS};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 use crate::velocity::{RateModel, RateSums};
+
+/// Reactive velocity obstacles.
+pub(crate) const DESCRIPTION: Description = Description {
+    name: "vo",
+    summary: "velocity obstacles: each tick, the curvature whose velocity leaves the collision cones",
+    keys: &[
+        SENSING_KEYS[0],
+        SENSING_KEYS[1],
+        SENSING_KEYS[2],
+        describe::RANGE_RATE,
+        describe::CLEARANCE,
+        Key { name: "horizon", unit: "s", what: "the collision cones' time horizon" },
+        Key { name: "remember", unit: "s", what: "how long an obstacle not seen again is remembered" },
+        Key { name: "gap", unit: "m", what: "neighbouring rays' hits closer than this are one obstacle" },
+    ],
+    needs: Needs { senses: true, knows_map: false, range_rates: true, moving: true },
+};
 
 /// Curvatures tried each tick, evenly spaced over `[-1/r, 1/r]`.
 pub const CANDIDATES: u32 = 21;

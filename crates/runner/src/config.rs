@@ -542,6 +542,13 @@ impl Named for PlannerKind {
 
 planner::impl_named!(PlannerKind);
 
+impl PlannerKind {
+    /// What the kind says of itself: its keys and needs.
+    pub fn description(self) -> &'static planner::describe::Description {
+        planner::describe::description(self.name()).expect("every kind is described")
+    }
+}
+
 /// One planner. A missing key takes its value from [`PlannerFile::default`] (SPEC
 /// §3.3's defaults).
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -1072,6 +1079,7 @@ impl Experiment {
             field: Some(field.to_string()),
             message,
         };
+        check_planner_keys(&file, &locator, &fail)?;
         let mut experiment = resolve(file, &fail)?;
         experiment.path = path.to_path_buf();
         experiment.source = text.to_string();
@@ -1163,6 +1171,28 @@ impl<'a> Locator<'a> {
             array = value.get_ref().as_array().map(|a| &a[..]);
         }
         span.map(|s| self.line_at(s.start))
+    }
+
+    /// The keys written in the table at `path` (`planners[1]`), in file order; none if
+    /// there is no such table.
+    pub fn keys(&self, path: &str) -> Vec<&str> {
+        let Some(root) = self.root.as_ref() else { return Vec::new() };
+        let mut value: Option<&DeValue<'_>> = None;
+        let mut table: Option<&DeTable<'_>> = Some(root.get_ref());
+        for step in steps(path) {
+            let next = match (step, table, value) {
+                (Step::Key(k), Some(t), _) => t.get(k).map(Spanned::get_ref),
+                (Step::Index(i), _, Some(DeValue::Array(a))) => a.get(i).map(Spanned::get_ref),
+                _ => None,
+            };
+            let Some(v) = next else { return Vec::new() };
+            value = Some(v);
+            table = v.as_table();
+        }
+        let mut keys: Vec<_> =
+            table.map(|t| t.iter().map(|(k, _)| (k.span().start, k.get_ref().as_ref())).collect()).unwrap_or_default();
+        keys.sort_unstable();
+        keys.into_iter().map(|(_, k)| k).collect()
     }
 
     /// The path of the value or key at byte `offset`.
@@ -1280,12 +1310,20 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     };
     if experiment.is_moving() {
         for (i, p) in experiment.file.planners.iter().enumerate() {
-            if p.kind == PlannerKind::KnownGrid {
+            if !p.kind.description().needs.moving {
                 return Err(fail(
                     &format!("planners[{i}].kind"),
-                    "kind \"known_grid\" plans on a static map and the scene has moving obstacles \
-                     (use \"known\": the clairvoyant reference of moving scenes)"
-                        .into(),
+                    format!(
+                        "kind {:?} plans on a static map and the scene has moving obstacles (kinds that fly \
+                         among them: {})",
+                        p.kind.name(),
+                        PlannerKind::ALL
+                            .iter()
+                            .filter(|k| k.description().needs.moving)
+                            .map(|k| k.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                 ));
             }
         }
@@ -1361,6 +1399,34 @@ fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), 
     Ok(())
 }
 
+/// Every key written in a planner's table is one its kind takes
+/// ([`planner::describe::Description`]): a key of another kind is refused, naming its
+/// line, the kinds it belongs to and the keys this kind takes. (The file's schema has
+/// already refused keys of no kind at all.)
+fn check_planner_keys(file: &ExperimentFile, locator: &Locator<'_>, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    for (i, p) in file.planners.iter().enumerate() {
+        let d = p.kind.description();
+        let at = format!("planners[{i}]");
+        for key in locator.keys(&at) {
+            if d.key(key).is_some() {
+                continue;
+            }
+            let owners: Vec<String> = planner::describe::kinds_taking(key).map(|k| format!("{k:?}")).collect();
+            let takes: Vec<&str> = d.key_names().collect();
+            return Err(fail(
+                &format!("{at}.{key}"),
+                format!(
+                    "{key} is a key of kind {}, not of kind {:?}, which takes: {}",
+                    owners.join(" and "),
+                    d.name,
+                    takes.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
 /// obstacle speed above zero for obstacles that have one.
 fn moves(motions: &[MotionSpec], field: Option<FieldMotion>, cells: &[Cell]) -> bool {
@@ -1383,10 +1449,8 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
         return Err(fail("planners", "at least one planner is needed".into()));
     }
     for (i, p) in file.planners.iter().enumerate() {
+        // (`prediction` on another kind is a foreign key: `check_planner_keys`.)
         let predicts = p.prediction == Some(Prediction::ConstantVelocity) || p.kind == PlannerKind::Vo;
-        if p.prediction.is_some() && p.kind != PlannerKind::Online {
-            return Err(fail(&format!("planners[{i}].prediction"), "is for kind \"online\" only".into()));
-        }
         if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
             let at =
                 if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };

@@ -66,6 +66,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Lists the planner kinds: each one's keys (with units) and what it needs.
+    Kinds,
     /// Prints the known-map path of a scene: `length=<metres>`, then a line per segment.
     Plan {
         /// A scene or experiment file (its unjittered scene and first cell).
@@ -165,6 +167,7 @@ fn run_failed(error: impl Into<anyhow::Error>) -> Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Some(Command::Kinds) => kinds(),
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly(args)) => fly(args),
         Some(Command::Check { experiments, results, threads, stepping }) => {
@@ -193,6 +196,25 @@ fn is_broken_pipe(error: &anyhow::Error) -> bool {
 
 fn load(path: &Path) -> Result<Experiment, Failure> {
     Experiment::load(path).map_err(bad_input)
+}
+
+fn kinds() -> Result<(), Failure> {
+    for d in planner::describe::DESCRIPTIONS {
+        let n = d.needs;
+        let needs = [(n.senses, "senses"), (n.knows_map, "knows the map"), (n.range_rates, "reads range rates")]
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, what)| *what)
+            .chain((!n.moving).then_some("static scenes only"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        out!("{}: {} ({needs})", d.name, d.summary);
+        for k in planner::describe::COMMON_KEYS.iter().chain(d.keys) {
+            let unit = if k.unit.is_empty() { String::new() } else { format!(" ({})", k.unit) };
+            out!("  {}{unit}: {}", k.name, k.what);
+        }
+    }
+    Ok(())
 }
 
 fn plan(path: &Path) -> Result<(), Failure> {

@@ -27,7 +27,7 @@ const FIELD: &str = "[scene.field]\ncount = 3\nregion = [[10.0, -20.0], [50.0, 2
 fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
     let with = |extra: &str| format!("{BASE}\n{extra}\n");
     let sweep = "[[sweep]]\nname = \"s\"\nturn_radius = [3.0, 5.0]";
-    vec![
+    let mut cases = vec![
         ("bad fit in the second planner", with(TWO_PLANNERS), "planners[1].fit", true),
         (
             "unknown sweep key",
@@ -192,13 +192,63 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
         (
             "prediction on bug",
             with("[[planners]]\nkind = \"bug\"\nprediction = \"none\""),
-            "for kind \"online\" only",
+            "prediction is a key of kind \"online\", not of kind \"bug\"",
             true,
         ),
         ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
         ("negative vo horizon", with("[[planners]]\nkind = \"vo\"\nhorizon = -1.0"), "planners[0].horizon", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
-    ]
+    ];
+    cases.extend(foreign_key_cases());
+    cases
+}
+
+/// A value of the right type for each planner key, so that only its kind is wrong.
+fn sample_value(key: &str) -> &'static str {
+    match key {
+        "safe_distance" => "10.0",
+        "rays" => "31",
+        "field_of_view" => "2.0",
+        "range_rate" => "true",
+        "r1" => "2.0",
+        "growth" => "2.0",
+        "r_max" => "20.0",
+        "fit" => "\"none\"",
+        "memory" => "\"current\"",
+        "track_timeout" => "2.0",
+        "clearance" => "1.0",
+        "track_gate" => "5.0",
+        "prediction" => "\"none\"",
+        "standoff" => "4.0",
+        "resolution" => "0.5",
+        "node_limit" => "1000",
+        "horizon" => "8.0",
+        "remember" => "1.0",
+        "gap" => "3.0",
+        other => panic!("planner key {other:?} has no sample value here: add one"),
+    }
+}
+
+/// For each planner kind, one key of each other kind that it does not take (written
+/// on a line of its own, after `kind`): refused naming the key, its line and its kind.
+fn foreign_key_cases() -> Vec<(&'static str, String, &'static str, bool)> {
+    let kinds = planner::describe::DESCRIPTIONS;
+    let mut out = Vec::new();
+    for k in kinds {
+        for other in kinds.iter().filter(|o| o.name != k.name) {
+            let Some(key) = other.keys.iter().find(|key| k.key(key.name).is_none()) else { continue };
+            let text =
+                format!("{BASE}\n[[planners]]\nkind = \"{}\"\n{} = {}\n", k.name, key.name, sample_value(key.name));
+            // The key is on the file's last line.
+            let line = text.lines().count();
+            let needle = format!(".toml:{line}: field `planners[0].{}`: {} is a key of kind", key.name, key.name);
+            let name = format!("{} given {}'s key {}", k.name, other.name, key.name);
+            out.push((&*Box::leak(name.into_boxed_str()), text, &*Box::leak(needle.into_boxed_str()), true));
+        }
+    }
+    // Every kind has a foreign key to be refused.
+    assert!(out.len() >= kinds.len(), "{} cases", out.len());
+    out
 }
 
 /// The line of the value a case breaks, for the cases whose bad value is a marked

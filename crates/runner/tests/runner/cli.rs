@@ -166,3 +166,19 @@ fn dry_run_says_cell_or_cells() {
     let many = runner().arg(data("small.toml")).arg("--dry-run").output().unwrap();
     assert!(String::from_utf8_lossy(&many.stdout).contains("(4 cells)"));
 }
+
+/// `runner kinds` lists every kind an experiment file may name, with its keys.
+#[test]
+fn kinds_lists_every_kind_with_its_keys() {
+    use planner::Named;
+    let o = runner().arg("kinds").output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    for kind in runner::config::PlannerKind::ALL {
+        let d = kind.description();
+        assert_eq!(d.name, kind.name());
+        assert!(text.lines().any(|l| l.starts_with(&format!("{}: ", d.name))), "{} not listed", d.name);
+    }
+    assert_eq!(planner::describe::DESCRIPTIONS.len(), runner::config::PlannerKind::ALL.len());
+    assert!(text.contains("  standoff (m): the distance held to the boundary"));
+}

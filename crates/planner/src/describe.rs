@@ -1,0 +1,122 @@
+//! What a planner kind says of itself: its name, the configuration keys it takes and
+//! what it needs of an episode (OMPL's planner `ParamSet` names and `PlannerSpecs`),
+//! so that a runner can check a configuration, list the kinds and choose scenes for
+//! them without a special case per planner. Each planner's module declares its own
+//! [`Description`]; [`DESCRIPTIONS`] lists the built-in ones.
+
+/// One configuration key of a planner kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Key {
+    /// As written in an experiment file.
+    pub name: &'static str,
+    /// Its unit (empty: none).
+    pub unit: &'static str,
+    /// What it sets, in a few words.
+    pub what: &'static str,
+}
+
+/// What a planner kind needs of an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Needs {
+    /// It reads the sensor (else the flight loop does not cast for it).
+    pub senses: bool,
+    /// It is given the true map (a reference, not a sensing planner).
+    pub knows_map: bool,
+    /// It can read range rates (with the configuration that uses them).
+    pub range_rates: bool,
+    /// It can fly among moving obstacles (a planner on a static map cannot).
+    pub moving: bool,
+}
+
+/// A planner kind: its name in experiment files, a line on what it is, its keys
+/// (besides `name` and `kind`, which every kind takes) and its needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Description {
+    /// The `kind` of experiment files.
+    pub name: &'static str,
+    /// What it is, in one line.
+    pub summary: &'static str,
+    /// The keys it takes.
+    pub keys: &'static [Key],
+    /// What it needs.
+    pub needs: Needs,
+}
+
+impl Description {
+    /// The key called `name`, if this kind takes it (`name` and `kind` included).
+    pub fn key(&self, name: &str) -> Option<&Key> {
+        COMMON_KEYS.iter().chain(self.keys).find(|k| k.name == name)
+    }
+
+    /// Every key's name, `name` and `kind` first.
+    pub fn key_names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        COMMON_KEYS.iter().chain(self.keys).map(|k| k.name)
+    }
+}
+
+/// The keys every kind takes.
+pub const COMMON_KEYS: &[Key] = &[
+    Key { name: "name", unit: "", what: "label in the CSV and legends (default: the kind)" },
+    Key { name: "kind", unit: "", what: "which planner" },
+];
+
+/// `D_safe`: hits this close are detections.
+pub const SAFE_DISTANCE: Key = Key { name: "safe_distance", unit: "m", what: "hits this close are acted on" };
+/// The planner's own ray count.
+pub const RAYS: Key = Key { name: "rays", unit: "", what: "its sensor's rays, in place of sensor.rays" };
+/// The planner's own fan width.
+pub const FIELD_OF_VIEW: Key =
+    Key { name: "field_of_view", unit: "rad", what: "its fan's width, in place of sensor.field_of_view" };
+/// Whether its sensor reports range rates.
+pub const RANGE_RATE: Key =
+    Key { name: "range_rate", unit: "", what: "its sensor reports range rates, in place of sensor.range_rate" };
+/// Inflation of what it avoids.
+pub const CLEARANCE: Key = Key { name: "clearance", unit: "m", what: "inflation of what it avoids" };
+/// A grid's cell size.
+pub const RESOLUTION: Key = Key { name: "resolution", unit: "m", what: "occupancy grid cell size" };
+/// A search's effort.
+pub const NODE_LIMIT: Key = Key { name: "node_limit", unit: "", what: "poses one hybrid A* search may expand" };
+
+/// The keys of a sensing planner's sensor: safe distance, rays, field of view.
+pub const SENSING_KEYS: [Key; 3] = [SAFE_DISTANCE, RAYS, FIELD_OF_VIEW];
+
+/// Every built-in kind, in the order `runner kinds` lists them.
+pub const DESCRIPTIONS: &[&Description] = &[
+    &crate::online::ONLINE,
+    &crate::online::FIXED,
+    &crate::planners::KNOWN,
+    &crate::bug::DESCRIPTION,
+    &crate::grid_planner::GRID,
+    &crate::grid_planner::KNOWN_GRID,
+    &crate::planners::DIRECT,
+    &crate::vo::DESCRIPTION,
+];
+
+/// The built-in kind called `name`.
+pub fn description(name: &str) -> Option<&'static Description> {
+    DESCRIPTIONS.iter().copied().find(|d| d.name == name)
+}
+
+/// The kinds that take the key `key`, by name.
+pub fn kinds_taking(key: &str) -> impl Iterator<Item = &'static str> + '_ {
+    DESCRIPTIONS.iter().filter(move |d| d.keys.iter().any(|k| k.name == key)).map(|d| d.name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_keys_are_unique() {
+        for (i, d) in DESCRIPTIONS.iter().enumerate() {
+            assert!(DESCRIPTIONS[..i].iter().all(|e| e.name != d.name), "{} twice", d.name);
+            let names: Vec<&str> = d.key_names().collect();
+            for (j, n) in names.iter().enumerate() {
+                assert!(!names[..j].contains(n), "{}: key {n} twice", d.name);
+            }
+            assert_eq!(description(d.name), Some(*d));
+        }
+        assert_eq!(kinds_taking("standoff").collect::<Vec<_>>(), ["bug"]);
+        assert!(description("online").unwrap().key("horizon").is_none());
+    }
+}
