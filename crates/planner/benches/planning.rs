@@ -77,7 +77,7 @@ fn episode(c: &mut Criterion) {
     c.bench_function("episode/online_10_obstacles", |b| {
         b.iter(|| {
             let mut rng = ChaCha8Rng::seed_from_u64(1);
-            fly(&world, start, goal, config, &mut rng).map(|l| l.metrics.flown_length)
+            fly(&world, start, goal, config.clone(), &mut rng).map(|l| l.metrics.flown_length)
         })
     });
 }
@@ -104,23 +104,24 @@ fn moving_episode(c: &mut Criterion) {
     let direct = PlannerChoice::Direct;
     let mut group = c.benchmark_group("episode_20_obstacles");
     for (name, w, planner, stepping) in [
-        ("online_static_events", &world, online, Stepping::Events),
-        ("online_static_ticks", &world, online, Stepping::Ticks),
-        ("online_moving_events", &moving, online, Stepping::Events),
+        ("online_static_events", &world, online.clone(), Stepping::Events),
+        ("online_static_ticks", &world, online.clone(), Stepping::Ticks),
+        ("online_moving_events", &moving, online.clone(), Stepping::Events),
         ("online_moving_ticks", &moving, online, Stepping::Ticks),
-        ("direct_static_events", &world, direct, Stepping::Events),
-        ("direct_static_ticks", &world, direct, Stepping::Ticks),
-        ("direct_moving_events", &moving, direct, Stepping::Events),
+        ("direct_static_events", &world, direct.clone(), Stepping::Events),
+        ("direct_static_ticks", &world, direct.clone(), Stepping::Ticks),
+        ("direct_moving_events", &moving, direct.clone(), Stepping::Events),
         ("direct_moving_ticks", &moving, direct, Stepping::Ticks),
     ] {
         // Episodes differ in length (the direct flight ends at its first contact):
         // print their ticks, so that costs can be compared per tick.
-        let log = fly(w, start, goal, config(planner, stepping), &mut ChaCha8Rng::seed_from_u64(1)).expect("flies");
+        let log =
+            fly(w, start, goal, config(planner.clone(), stepping), &mut ChaCha8Rng::seed_from_u64(1)).expect("flies");
         eprintln!("{name}: {:?} after {:.0} ticks", log.outcome, log.metrics.flight_time * 20.0);
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut rng = ChaCha8Rng::seed_from_u64(1);
-                fly(w, start, goal, config(planner, stepping), &mut rng).map(|l| l.metrics.flown_length)
+                fly(w, start, goal, config(planner.clone(), stepping), &mut rng).map(|l| l.metrics.flown_length)
             })
         });
     }

@@ -4,6 +4,125 @@
 //! them without a special case per planner. Each planner's module declares its own
 //! [`Description`]; [`DESCRIPTIONS`] lists the built-in ones.
 
+use std::fmt;
+use std::sync::Arc;
+
+use geometry::Pose;
+use sensor::{SensorConfig, World};
+
+use crate::flight::Vehicle;
+use crate::interface::Planner;
+
+/// Everything a planner is built from for one episode: the vehicle, the sensor it
+/// reads, the start and goal poses, and the world (which only the map-knowing
+/// references may look at: [`Needs::knows_map`]).
+#[derive(Clone, Copy)]
+pub struct Problem<'w> {
+    /// The true world.
+    pub world: &'w World,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The sensor it reads (with its own fan, if it has one).
+    pub sensor: SensorConfig,
+    /// Start pose.
+    pub start: Pose,
+    /// Goal pose.
+    pub goal: Pose,
+}
+
+/// A planner kind from outside the crate: its description, its configuration type,
+/// how that is checked and how a planner is built from it. A runner flies it like a
+/// built-in one ([`crate::PlannerChoice::Custom`]); `runner::registry::Registry::with`
+/// makes it a `kind` of experiment files, its configuration read from the planner's
+/// `params` table.
+pub trait Kind: Send + Sync + 'static {
+    /// Its configuration.
+    type Config: fmt::Debug + Send + Sync + 'static;
+    /// Its name, keys (besides `params`) and needs.
+    const DESCRIPTION: Description;
+    /// Checks a configuration against the sensor it will read.
+    ///
+    /// # Errors
+    /// Why it is refused, in words (reported with the kind's name and the file's line).
+    fn validate(config: &Self::Config, sensor: &SensorConfig) -> Result<(), String> {
+        let _ = (config, sensor);
+        Ok(())
+    }
+    /// The planner for one episode (the configuration has been validated).
+    fn build<'w>(config: &Self::Config, problem: &Problem<'w>) -> Box<dyn Planner + 'w>;
+}
+
+/// A configured planner of a [`Kind`], type-erased so that it can sit in a
+/// [`crate::PlannerChoice`]. Two are equal when they are the same configuration (one
+/// `Arc`).
+#[derive(Clone)]
+pub struct CustomChoice(Arc<dyn Erased>);
+
+impl CustomChoice {
+    /// A planner of kind `K` with `config`.
+    pub fn new<K: Kind>(config: K::Config) -> CustomChoice {
+        CustomChoice(Arc::new(Configured::<K> { config }))
+    }
+
+    /// Its kind's description.
+    pub fn description(&self) -> &'static Description {
+        self.0.description()
+    }
+
+    /// Checks it against `sensor`.
+    ///
+    /// # Errors
+    /// [`crate::ConfigError::Params`] with the kind's reason.
+    pub fn validate(&self, sensor: &SensorConfig) -> Result<(), crate::ConfigError> {
+        self.0.validate(sensor).map_err(|message| crate::ConfigError::Params { kind: self.description().name, message })
+    }
+
+    /// The planner for one episode.
+    pub fn build<'w>(&self, problem: &Problem<'w>) -> Box<dyn Planner + 'w> {
+        self.0.build(problem)
+    }
+}
+
+impl PartialEq for CustomChoice {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl fmt::Debug for CustomChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}(", self.description().name)?;
+        self.0.fmt_config(f)?;
+        write!(f, ")")
+    }
+}
+
+trait Erased: Send + Sync {
+    fn description(&self) -> &'static Description;
+    fn validate(&self, sensor: &SensorConfig) -> Result<(), String>;
+    fn build<'w>(&self, problem: &Problem<'w>) -> Box<dyn Planner + 'w>;
+    fn fmt_config(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result;
+}
+
+struct Configured<K: Kind> {
+    config: K::Config,
+}
+
+impl<K: Kind> Erased for Configured<K> {
+    fn description(&self) -> &'static Description {
+        &K::DESCRIPTION
+    }
+    fn validate(&self, sensor: &SensorConfig) -> Result<(), String> {
+        K::validate(&self.config, sensor)
+    }
+    fn build<'w>(&self, problem: &Problem<'w>) -> Box<dyn Planner + 'w> {
+        K::build(&self.config, problem)
+    }
+    fn fmt_config(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&self.config, f)
+    }
+}
+
 /// One configuration key of a planner kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Key {

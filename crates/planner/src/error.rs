@@ -62,6 +62,8 @@ pub enum ConfigField {
     Remember,
     /// The velocity-obstacle planner's grouping gap.
     Gap,
+    /// A planner kind's own parameters (a kind from outside the crate: [`crate::describe::Kind`]).
+    Params,
 }
 
 impl ConfigField {
@@ -95,6 +97,7 @@ impl ConfigField {
             ConfigField::Horizon => "horizon",
             ConfigField::Remember => "remember",
             ConfigField::Gap => "gap",
+            ConfigField::Params => "params",
         }
     }
 }
@@ -142,6 +145,14 @@ pub enum ConfigError {
     /// The start or goal pose is invalid.
     #[error("start or goal pose: {0}")]
     Pose(PlanError),
+    /// A planner kind from outside the crate refused its parameters.
+    #[error("{kind}: {message}")]
+    Params {
+        /// The kind.
+        kind: &'static str,
+        /// Why, in its words.
+        message: String,
+    },
 }
 
 impl ConfigError {
@@ -153,6 +164,7 @@ impl ConfigError {
             ConfigError::RMaxBelowR1 { .. } => ConfigField::RMax,
             ConfigError::Sensor(e) => ConfigField::Sensor(e.field),
             ConfigError::Pose(_) => ConfigField::Pose,
+            ConfigError::Params { .. } => ConfigField::Params,
         }
     }
 }

@@ -24,8 +24,9 @@ use crate::occupancy::OccupancyGrid;
 use crate::online::{OnlineConfig, OnlinePlanner};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
 
-/// Which built-in planner flies an episode, and its parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Which planner flies an episode, and its parameters: a built-in one, or one of a
+/// kind from outside the crate ([`PlannerChoice::Custom`]).
+#[derive(Debug, Clone, PartialEq)]
 pub enum PlannerChoice {
     /// The paper's online planner (or, with `growth = 1`, the fixed-radius baseline).
     Online(OnlineConfig),
@@ -45,6 +46,8 @@ pub enum PlannerChoice {
     Direct,
     /// Reactive velocity obstacles ([`crate::VoPlanner`]).
     Vo(crate::VoConfig),
+    /// A planner of a kind from outside the crate ([`describe::Kind`]).
+    Custom(describe::CustomChoice),
 }
 
 impl PlannerChoice {
@@ -60,6 +63,7 @@ impl PlannerChoice {
             PlannerChoice::Grid(c) | PlannerChoice::KnownGrid(c) => c.validate(),
             PlannerChoice::Direct => Ok(()),
             PlannerChoice::Vo(c) => c.validate(sensor.range),
+            PlannerChoice::Custom(c) => c.validate(sensor),
         }
     }
 
@@ -73,7 +77,7 @@ impl PlannerChoice {
         (start, goal): (Pose, Pose),
     ) -> Box<dyn Planner + 'w> {
         let r = vehicle.turn_radius;
-        match *self {
+        match self.clone() {
             PlannerChoice::Online(c) => Box::new(
                 OnlinePlanner::new(c, r, goal)
                     .with_speed(vehicle.speed)
@@ -89,6 +93,9 @@ impl PlannerChoice {
             PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
             PlannerChoice::Vo(c) => {
                 Box::new(crate::VoPlanner::new(c, r, vehicle.speed).with_rate_noise(sensor.range_rate_noise))
+            }
+            PlannerChoice::Custom(c) => {
+                c.build(&describe::Problem { world, vehicle: *vehicle, sensor: *sensor, start, goal })
             }
         }
     }
@@ -112,7 +119,7 @@ pub(crate) const DIRECT: Description = Description {
 };
 
 /// Everything an episode needs besides the world and the poses.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct FlightConfig {
     /// The vehicle.
     pub vehicle: Vehicle,

@@ -23,6 +23,8 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::keys::{Metric, SweepKey, SweepValue, ValueKind};
+use crate::registry::Registry;
+use planner::describe::CustomChoice;
 
 /// The most episodes one experiment may ask for: refused up front, with the limit.
 pub const MAX_EPISODES: u64 = 50_000_000;
@@ -511,6 +513,9 @@ pub enum PlannerKind {
     Direct,
     /// Reactive velocity obstacles.
     Vo,
+    /// A kind from outside the workspace ([`crate::registry::Registry`]; never parsed
+    /// by this name, not in [`Named::ALL`]).
+    Custom,
 }
 
 impl Named for PlannerKind {
@@ -536,6 +541,7 @@ impl Named for PlannerKind {
             PlannerKind::KnownGrid => "known_grid",
             PlannerKind::Direct => "direct",
             PlannerKind::Vo => "vo",
+            PlannerKind::Custom => "custom",
         }
     }
 }
@@ -543,9 +549,60 @@ impl Named for PlannerKind {
 planner::impl_named!(PlannerKind);
 
 impl PlannerKind {
-    /// What the kind says of itself: its keys and needs.
-    pub fn description(self) -> &'static planner::describe::Description {
-        planner::describe::description(self.name()).expect("every kind is described")
+    /// What a built-in kind says of itself: its keys and needs (`None` for
+    /// [`PlannerKind::Custom`], whose description is its registered kind's).
+    pub fn description(self) -> Option<&'static planner::describe::Description> {
+        planner::describe::description(self.name())
+    }
+}
+
+/// A planner's `kind` as written: a built-in kind, or another name, which must be a
+/// registered kind ([`crate::registry::Registry`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum KindName {
+    /// A built-in kind.
+    Builtin(PlannerKind),
+    /// Any other name.
+    Other(String),
+}
+
+impl KindName {
+    /// The name as written.
+    pub fn name(&self) -> &str {
+        match self {
+            KindName::Builtin(k) => k.name(),
+            KindName::Other(s) => s,
+        }
+    }
+
+    /// The built-in kind, or [`PlannerKind::Custom`].
+    pub fn builtin(&self) -> PlannerKind {
+        match self {
+            KindName::Builtin(k) => *k,
+            KindName::Other(_) => PlannerKind::Custom,
+        }
+    }
+}
+
+impl PartialEq<PlannerKind> for KindName {
+    fn eq(&self, other: &PlannerKind) -> bool {
+        matches!(self, KindName::Builtin(k) if k == other)
+    }
+}
+
+impl Serialize for KindName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for KindName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<KindName, D::Error> {
+        let name = String::deserialize(d)?;
+        Ok(match name.parse::<PlannerKind>() {
+            Ok(k) => KindName::Builtin(k),
+            Err(_) => KindName::Other(name),
+        })
     }
 }
 
@@ -557,7 +614,7 @@ pub struct PlannerFile {
     /// Label in the CSV and legends (default: the kind).
     pub name: Option<String>,
     /// Which planner.
-    pub kind: PlannerKind,
+    pub kind: KindName,
     /// `D_safe`, metres.
     pub safe_distance: f64,
     /// `R1`, metres.
@@ -608,6 +665,9 @@ pub struct PlannerFile {
     /// (default 3).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gap: Option<f64>,
+    /// A registered kind's own configuration ([`crate::registry`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub params: Option<toml::Table>,
 }
 
 impl Default for PlannerFile {
@@ -617,7 +677,7 @@ impl Default for PlannerFile {
         let estimator = online.estimator;
         PlannerFile {
             name: None,
-            kind: PlannerKind::Online,
+            kind: KindName::Builtin(PlannerKind::Online),
             safe_distance: online.safe_distance,
             r1: estimator.r1,
             growth: estimator.growth,
@@ -637,6 +697,7 @@ impl Default for PlannerFile {
             horizon: None,
             remember: None,
             gap: None,
+            params: None,
         }
     }
 }
@@ -833,6 +894,8 @@ pub struct ResolvedPlanner {
     pub range_rate: Option<bool>,
     /// `vo`'s horizon, memory and grouping gap (seconds, seconds, metres).
     pub vo: (f64, f64, f64),
+    /// A registered kind's configured planner ([`PlannerKind::Custom`]).
+    pub custom: Option<planner::describe::CustomChoice>,
 }
 
 impl ResolvedPlanner {
@@ -845,6 +908,9 @@ impl ResolvedPlanner {
             search: planner::HybridConfig { node_limit: self.grid.1, ..planner::HybridConfig::default() },
         };
         match self.kind {
+            PlannerKind::Custom => {
+                PlannerChoice::Custom(self.custom.clone().expect("a custom kind is configured when it is loaded"))
+            }
             PlannerKind::Known => PlannerChoice::Known { clearance: self.clearance },
             PlannerKind::Online | PlannerKind::Fixed => PlannerChoice::Online(self.online),
             PlannerKind::Bug => PlannerChoice::Bug(planner::BugConfig {
@@ -870,9 +936,18 @@ impl ResolvedPlanner {
         matches!(self.kind, PlannerKind::Online | PlannerKind::Fixed)
     }
 
-    /// Whether it senses with a safe distance (every kind but the map-knowing ones).
+    /// Whether it senses with a safe distance (every kind but the map-knowing ones and
+    /// `direct`; a registered kind when it takes the key).
     pub fn uses_safe_distance(&self) -> bool {
-        !matches!(self.kind, PlannerKind::Known | PlannerKind::KnownGrid | PlannerKind::Direct)
+        self.description().key("safe_distance").is_some()
+    }
+
+    /// Its kind's description (a registered kind's own).
+    pub fn description(&self) -> &'static planner::describe::Description {
+        match &self.custom {
+            Some(c) => c.description(),
+            None => self.kind.description().expect("a built-in kind is described"),
+        }
     }
 }
 
@@ -1049,13 +1124,22 @@ impl Experiment {
     /// # Errors
     /// An [`ExperimentError`] naming the file, line and field.
     pub fn load(path: &Path) -> Result<Experiment, ExperimentError> {
+        Experiment::load_with(path, &Registry::new())
+    }
+
+    /// Reads and validates `path`, whose planners may also be of the kinds in
+    /// `registry`.
+    ///
+    /// # Errors
+    /// An [`ExperimentError`] naming the file, line and field.
+    pub fn load_with(path: &Path, registry: &Registry) -> Result<Experiment, ExperimentError> {
         let text = std::fs::read_to_string(path).map_err(|e| ExperimentError {
             file: path.to_path_buf(),
             line: None,
             field: None,
             message: format!("cannot read: {e}"),
         })?;
-        Experiment::parse(path, &text)
+        Experiment::parse_with(path, &text, registry)
     }
 
     /// Parses and validates `text`, read from `path`.
@@ -1063,6 +1147,14 @@ impl Experiment {
     /// # Errors
     /// An [`ExperimentError`] naming the file, line and field.
     pub fn parse(path: &Path, text: &str) -> Result<Experiment, ExperimentError> {
+        Experiment::parse_with(path, text, &Registry::new())
+    }
+
+    /// [`Experiment::parse`] with the kinds of `registry` too.
+    ///
+    /// # Errors
+    /// An [`ExperimentError`] naming the file, line and field.
+    pub fn parse_with(path: &Path, text: &str, registry: &Registry) -> Result<Experiment, ExperimentError> {
         let locator = Locator::new(text);
         let file: ExperimentFile = toml::from_str(text).map_err(|e| {
             let at = e.span().map(|s| s.start.min(text.len()));
@@ -1079,8 +1171,8 @@ impl Experiment {
             field: Some(field.to_string()),
             message,
         };
-        check_planner_keys(&file, &locator, &fail)?;
-        let mut experiment = resolve(file, &fail)?;
+        let customs = check_planner_keys(&file, &locator, registry, &fail)?;
+        let mut experiment = resolve(file, customs, &fail)?;
         experiment.path = path.to_path_buf();
         experiment.source = text.to_string();
         Ok(experiment)
@@ -1281,7 +1373,11 @@ fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
     }
 }
 
-fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, ExperimentError> {
+fn resolve(
+    file: ExperimentFile,
+    customs: Vec<Option<CustomChoice>>,
+    fail: &Fail<'_>,
+) -> Result<Experiment, ExperimentError> {
     check_top(&file, fail)?;
     let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
@@ -1289,7 +1385,7 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     }
     let (obstacles, motions) = obstacles(&file.scene, fail)?;
     let (field, field_motion) = field(&file.scene, start, goal, fail)?;
-    let cells = cells(&file, fail)?;
+    let cells = cells(&file, &customs, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
     let moving = moves(&motions, field_motion, &cells);
@@ -1310,17 +1406,17 @@ fn resolve(file: ExperimentFile, fail: &Fail<'_>) -> Result<Experiment, Experime
     };
     if experiment.is_moving() {
         for (i, p) in experiment.file.planners.iter().enumerate() {
-            if !p.kind.description().needs.moving {
+            if !experiment.cells[0].planners[i].description().needs.moving {
                 return Err(fail(
                     &format!("planners[{i}].kind"),
                     format!(
                         "kind {:?} plans on a static map and the scene has moving obstacles (kinds that fly \
                          among them: {})",
                         p.kind.name(),
-                        PlannerKind::ALL
+                        planner::describe::DESCRIPTIONS
                             .iter()
-                            .filter(|k| k.description().needs.moving)
-                            .map(|k| k.name())
+                            .filter(|d| d.needs.moving)
+                            .map(|d| d.name)
                             .collect::<Vec<_>>()
                             .join(", ")
                     ),
@@ -1403,28 +1499,55 @@ fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), 
 /// ([`planner::describe::Description`]): a key of another kind is refused, naming its
 /// line, the kinds it belongs to and the keys this kind takes. (The file's schema has
 /// already refused keys of no kind at all.)
-fn check_planner_keys(file: &ExperimentFile, locator: &Locator<'_>, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+///
+/// Returns each planner's configured planner if it is of a registered kind (its
+/// `params` table read into its configuration).
+fn check_planner_keys(
+    file: &ExperimentFile,
+    locator: &Locator<'_>,
+    registry: &Registry,
+    fail: &Fail<'_>,
+) -> Result<Vec<Option<CustomChoice>>, ExperimentError> {
+    let mut customs = Vec::with_capacity(file.planners.len());
     for (i, p) in file.planners.iter().enumerate() {
-        let d = p.kind.description();
         let at = format!("planners[{i}]");
+        let registered = match &p.kind {
+            KindName::Builtin(_) => None,
+            KindName::Other(name) => Some(registry.get(name).ok_or_else(|| {
+                let known: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).chain(registry.names()).collect();
+                fail(
+                    &format!("{at}.kind"),
+                    format!("unknown planner kind {name:?}: expected one of {}", known.join(", ")),
+                )
+            })?),
+        };
+        let d = match registered {
+            Some(r) => r.description,
+            None => p.kind.builtin().description().expect("a built-in kind is described"),
+        };
         for key in locator.keys(&at) {
-            if d.key(key).is_some() {
+            if d.key(key).is_some() || (key == "params" && registered.is_some()) {
                 continue;
             }
             let owners: Vec<String> = planner::describe::kinds_taking(key).map(|k| format!("{k:?}")).collect();
             let takes: Vec<&str> = d.key_names().collect();
+            let whose = if owners.is_empty() {
+                "params is only for a registered kind's own configuration".to_string()
+            } else {
+                format!("{key} is a key of kind {}", owners.join(" and "))
+            };
             return Err(fail(
                 &format!("{at}.{key}"),
-                format!(
-                    "{key} is a key of kind {}, not of kind {:?}, which takes: {}",
-                    owners.join(" and "),
-                    d.name,
-                    takes.join(", ")
-                ),
+                format!("{whose}, not of kind {:?}, which takes: {}", d.name, takes.join(", ")),
             ));
         }
+        let custom = registered.map(|r| r.configure(p.params.as_ref())).transpose().map_err(|e| {
+            let path = if e.path.is_empty() { format!("{at}.params") } else { format!("{at}.params.{}", e.path) };
+            fail(&path, e.message)
+        })?;
+        customs.push(custom);
     }
-    Ok(())
+    Ok(customs)
 }
 
 /// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
@@ -1450,7 +1573,10 @@ fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentErr
     }
     for (i, p) in file.planners.iter().enumerate() {
         // (`prediction` on another kind is a foreign key: `check_planner_keys`.)
-        let predicts = p.prediction == Some(Prediction::ConstantVelocity) || p.kind == PlannerKind::Vo;
+        // A registered kind reads range rates when it says it does.
+        let predicts = p.prediction == Some(Prediction::ConstantVelocity)
+            || p.kind == PlannerKind::Vo
+            || (p.kind.builtin() == PlannerKind::Custom && p.range_rate.is_some());
         if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
             let at =
                 if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };
@@ -1615,13 +1741,14 @@ fn field(scene: &SceneFile, start: Pose, goal: Pose, fail: &Fail<'_>) -> Result<
 }
 
 /// The cell every sweep starts from: the file's base values.
-fn base_cell(file: &ExperimentFile) -> Cell {
+fn base_cell(file: &ExperimentFile, customs: &[Option<CustomChoice>]) -> Cell {
     let (v, s) = (file.vehicle, file.sensor);
     let planners = file
         .planners
         .iter()
-        .map(|p| {
-            let estimator = match p.kind {
+        .zip(customs)
+        .map(|(p, custom)| {
+            let estimator = match p.kind.builtin() {
                 PlannerKind::Fixed => EstimatorConfig { fit: p.fit, ..EstimatorConfig::fixed(p.r1) },
                 _ => EstimatorConfig { r1: p.r1, growth: p.growth, r_max: p.r_max, fit: p.fit },
             };
@@ -1636,7 +1763,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
             };
             ResolvedPlanner {
                 name: planner_name(p),
-                kind: p.kind,
+                kind: p.kind.builtin(),
                 online,
                 clearance: p.clearance,
                 standoff: p.standoff.unwrap_or(planner::BugConfig::default().standoff),
@@ -1650,6 +1777,7 @@ fn base_cell(file: &ExperimentFile) -> Cell {
                     let d = planner::VoConfig::default();
                     (p.horizon.unwrap_or(d.horizon), p.remember.unwrap_or(d.remember), p.gap.unwrap_or(d.gap))
                 },
+                custom: custom.clone(),
             }
         })
         .collect();
@@ -1676,8 +1804,12 @@ fn base_cell(file: &ExperimentFile) -> Cell {
 }
 
 /// Expands the sweeps into cells and validates each.
-fn cells(file: &ExperimentFile, fail: &Fail<'_>) -> Result<Vec<Cell>, ExperimentError> {
-    let base = base_cell(file);
+fn cells(
+    file: &ExperimentFile,
+    customs: &[Option<CustomChoice>],
+    fail: &Fail<'_>,
+) -> Result<Vec<Cell>, ExperimentError> {
+    let base = base_cell(file, customs);
     let default_sweep = [SweepFile { name: "base".into(), ..SweepFile::default() }];
     let sweeps = if file.sweep.is_empty() { &default_sweep[..] } else { &file.sweep[..] };
     let mut out = Vec::new();

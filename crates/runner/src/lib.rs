@@ -14,6 +14,7 @@ pub mod keys;
 pub mod output;
 pub mod plot;
 pub mod record;
+pub mod registry;
 pub mod replay;
 pub mod report;
 pub mod resume;

@@ -97,7 +97,7 @@ fn cell_json(cell: &Cell) -> serde_json::Value {
     let planners: Vec<serde_json::Value> = cell
         .planners
         .iter()
-        .map(|p| serde_json::json!({ "name": p.name, "kind": p.kind, "clearance": p.clearance }))
+        .map(|p| serde_json::json!({ "name": p.name, "kind": p.description().name, "clearance": p.clearance }))
         .collect();
     serde_json::json!({
         "sweep": cell.sweep,

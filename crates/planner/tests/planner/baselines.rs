@@ -112,14 +112,14 @@ fn a_baffled_gap_is_taken_at_r_3_and_flown_round_at_r_8() {
         ("grid", PlannerChoice::Grid(GridConfig { search, ..GridConfig::default() })),
     ];
     for r in [3.0, 8.0] {
-        for (name, choice) in choices {
-            let log = fly(&world, start, goal, config(r, choice), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        for (name, choice) in &choices {
+            let log = fly(&world, start, goal, config(r, choice.clone()), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
             assert_eq!(log.outcome, Outcome::Success, "{name} at r = {r}: {:?}", log.metrics);
             assert_curvature(name, &log, r);
             let through = through_gap(&log);
             if r > 5.0 {
                 assert!(!through, "{name} at r = 8 cannot have passed through the gap");
-            } else if name == "grid" {
+            } else if *name == "grid" {
                 assert!(through, "grid at r = 3 should take the gap ({:.1} m)", log.metrics.flown_length);
             }
             // bug at r = 3 m goes round as well: it leaves a boundary only for the Dubins
@@ -137,8 +137,9 @@ fn a_baffled_gap_is_taken_at_r_3_and_flown_round_at_r_8() {
         let moved = Pose::new(0.0, dy, dh);
         let mut line = format!("baffled gap, start moved ({dy}, {dh} rad):");
         for r in [3.0, 8.0] {
-            for (name, choice) in choices {
-                let log = fly(&world, moved, goal, config(r, choice), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+            for (name, choice) in &choices {
+                let log =
+                    fly(&world, moved, goal, config(r, choice.clone()), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
                 let way = if through_gap(&log) { "through" } else { "round" };
                 line += &format!(" {name} r={r} {:?} {way} {:.1} m;", log.outcome, log.metrics.flown_length);
             }

@@ -118,7 +118,7 @@ fn round_obstacle_third_estimate_is_the_obstacle() {
 fn same_inputs_same_log() {
     let world = rectangle_world();
     let cfg = config(5.0, 15.0, EstimatorConfig::default());
-    let a = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let a = fly(&world, start(), goal(), cfg.clone(), &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
     let b = fly(&world, start(), goal(), cfg, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
     // The log holds nothing non-deterministic (compute time is in Timing).
     assert_eq!(a, b);

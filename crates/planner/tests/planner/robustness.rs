@@ -132,7 +132,7 @@ fn ten_thousand_random_episodes_never_panic() {
     for i in 0..episodes {
         let (world, start, goal, config) = random_episode(&mut rng);
         let mut episode_rng = ChaCha8Rng::seed_from_u64(i);
-        let (log, timing) = fly_observed(&world, start, goal, config, &mut episode_rng, |_| {})
+        let (log, timing) = fly_observed(&world, start, goal, config.clone(), &mut episode_rng, |_| {})
             .unwrap_or_else(|e| panic!("episode {i}: {e}"));
         let m = log.metrics;
         for (name, v) in [
@@ -175,7 +175,7 @@ fn event_stepping_flies_the_same_episodes_as_ticks() {
     for i in 0..2_000 {
         let (world, start, goal, config) = random_episode(&mut rng);
         let fly = |stepping| {
-            let config = FlightConfig { stepping, ..config };
+            let config = FlightConfig { stepping, ..config.clone() };
             fly_observed(&world, start, goal, config, &mut ChaCha8Rng::seed_from_u64(i), |_| {}).unwrap().0
         };
         let (ticks, events) = (fly(Stepping::Ticks), fly(Stepping::Events));

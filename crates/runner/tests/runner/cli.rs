@@ -175,7 +175,7 @@ fn kinds_lists_every_kind_with_its_keys() {
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
     for kind in runner::config::PlannerKind::ALL {
-        let d = kind.description();
+        let d = kind.description().expect("a built-in kind is described");
         assert_eq!(d.name, kind.name());
         assert!(text.lines().any(|l| l.starts_with(&format!("{}: ", d.name))), "{} not listed", d.name);
     }
