@@ -1,0 +1,674 @@
+//! From the file as written to the validated [`Experiment`]: poses, obstacles and
+//! their motion, the field, the planners and their keys, the cells of every sweep and
+//! the figures, each error naming its file, line and key.
+
+use super::*;
+
+/// Where the base value of `field` is written, for planner `planner`.
+pub(super) fn base_path(field: ConfigField, planner: usize) -> String {
+    match field {
+        ConfigField::Speed => "vehicle.speed".into(),
+        ConfigField::TurnRadius => "vehicle.turn_radius".into(),
+        ConfigField::BodyRadius => "vehicle.body_radius".into(),
+        ConfigField::SensorRate => "sensor.rate".into(),
+        ConfigField::MaxTime => "max_time".into(),
+        ConfigField::Sensor(SensorField::Range) => "sensor.range".into(),
+        ConfigField::Sensor(SensorField::Rays) => "sensor.rays".into(),
+        ConfigField::Sensor(SensorField::FieldOfView) => "sensor.field_of_view".into(),
+        ConfigField::Sensor(SensorField::Noise) => "sensor.noise".into(),
+        ConfigField::Sensor(SensorField::Dropout) => "sensor.dropout".into(),
+        ConfigField::Sensor(SensorField::RangeRateNoise) => "sensor.range_rate_noise".into(),
+        ConfigField::Sensor(_) => "sensor".into(),
+        ConfigField::Pose => "scene".into(),
+        other => format!("planners[{planner}].{}", other.name()),
+    }
+}
+
+pub(super) type Fail<'a> = dyn Fn(&str, String) -> ExperimentError + 'a;
+
+pub(super) fn pose(v: [f64; 3]) -> Pose {
+    Pose::new(v[0], v[1], v[2])
+}
+
+pub(super) fn point(v: [f64; 2]) -> DVec2 {
+    DVec2::new(v[0], v[1])
+}
+
+pub(super) fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
+    match o {
+        ObstacleFile::Circle { center, radius, .. } => Obstacle::circle(point(*center), *radius),
+        ObstacleFile::Rectangle { center, width, height, rotation, .. } => {
+            Obstacle::rectangle(point(*center), *width, *height, *rotation)
+        }
+        ObstacleFile::ConvexPolygon { vertices, .. } => {
+            Obstacle::convex_polygon(vertices.iter().map(|v| point(*v)).collect())
+        }
+        ObstacleFile::Polygon { vertices, .. } => Obstacle::polygon(vertices.iter().map(|v| point(*v)).collect()),
+        ObstacleFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+        ObstacleFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+    }
+}
+
+pub(super) fn resolve(
+    file: ExperimentFile,
+    customs: Vec<Option<CustomChoice>>,
+    fail: &Fail<'_>,
+) -> Result<Experiment, ExperimentError> {
+    check_top(&file, fail)?;
+    let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
+    for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
+        p.validate().map_err(|e| fail(what, e.to_string()))?;
+    }
+    let (obstacles, motions) = obstacles(&file.scene, fail)?;
+    let (field, field_motion) = field(&file.scene, start, goal, fail)?;
+    let cells = cells(&file, &customs, fail)?;
+    let plots =
+        file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
+    let moving = moves(&motions, field_motion, &cells);
+    let experiment = Experiment {
+        moving,
+        path: PathBuf::new(),
+        source: String::new(),
+        file,
+        cells,
+        obstacles,
+        start,
+        goal,
+        field,
+        motions,
+        field_motion,
+        plots,
+        stepping: planner::Stepping::default(),
+    };
+    if experiment.is_moving() {
+        for (i, p) in experiment.file.planners.iter().enumerate() {
+            if !experiment.cells[0].planners[i].description().needs.moving {
+                return Err(fail(
+                    &format!("planners[{i}].kind"),
+                    format!(
+                        "kind {:?} plans on a static map and the scene has moving obstacles (kinds that fly \
+                         among them: {})",
+                        p.kind.name(),
+                        planner::describe::DESCRIPTIONS
+                            .iter()
+                            .filter(|d| d.needs.moving)
+                            .map(|d| d.name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    check_body_clearance(&experiment, fail)?;
+    if experiment.episode_count() > MAX_EPISODES {
+        return Err(fail(
+            "seeds",
+            format!("{} episodes requested, above the limit of {MAX_EPISODES}", experiment.episode_count()),
+        ));
+    }
+    Ok(experiment)
+}
+
+/// The start and goal poses at least the vehicle's body radius (plus
+/// [`sensor::CONTACT_EPS`]) from every fixed obstacle at time 0, in every cell (a cell
+/// may sweep the body radius or the obstacles' velocity, which moves where an
+/// encounter's obstacle is at time 0); and a random field kept at least that far from
+/// them. Such a flight would start or end in contact.
+///
+/// A scene with jitter is checked as the file places it (with the file's velocities):
+/// its variants are drawn again until they keep the poses clear ([`crate::scene`]), so
+/// a cell whose obstacle, as written, would sit on the goal at time 0 may still fly
+/// (`moving.toml`'s head-on cell at 2 m/s).
+pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    let poses = [("start", experiment.start.position), ("goal", experiment.goal.position)];
+    let jittered = experiment.file.scene.jitter.is_some();
+    for (c, cell) in experiment.cells.iter().enumerate() {
+        let body = cell.vehicle.body_radius;
+        let contact = body + sensor::CONTACT_EPS;
+        let in_cell = if experiment.cells.len() > 1 {
+            {
+                let set: Vec<String> = cell.set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                format!(" in cell {c} (sweep {:?}: {})", cell.sweep, set.join(", "))
+            }
+        } else {
+            String::new()
+        };
+        for (i, (o, spec)) in experiment.obstacles.iter().zip(&experiment.motions).enumerate() {
+            let at = format!("scene.obstacles[{i}]");
+            let placed = if jittered { spec.at_time_zero(o, spec.velocity) } else { spec.place(o, cell).map(|p| p.0) };
+            let placed = placed.map_err(|e| fail(&at, e.to_string()))?;
+            for (what, p) in poses {
+                let d = placed.distance_to_point(p);
+                if d < contact {
+                    let message = if placed.contains(p) {
+                        format!("the {what} pose is inside this obstacle at time 0{in_cell}")
+                    } else {
+                        // To the nanometre (the contact tolerance), not to the ulp.
+                        let d = (d * 1e9).round() / 1e9;
+                        format!(
+                            "the {what} pose is {d} m from this obstacle at time 0{in_cell}, within the vehicle's \
+                             body radius of {body} m: the flight would begin or end in contact"
+                        )
+                    };
+                    return Err(fail(&at, message));
+                }
+            }
+        }
+        if let Some(field) = &experiment.file.scene.field
+            && field.keep_out < body
+        {
+            return Err(fail(
+                "scene.field.keep_out",
+                format!(
+                    "is {} m, below the vehicle's body radius of {body} m{in_cell}: a field obstacle could be \
+                     placed within the body radius of the start or goal pose",
+                    field.keep_out
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every key written in a planner's table is one its kind takes
+/// ([`planner::describe::Description`]): a key of another kind is refused, naming its
+/// line, the kinds it belongs to and the keys this kind takes. (The file's schema has
+/// already refused keys of no kind at all.)
+///
+/// Returns each planner's configured planner if it is of a registered kind (its
+/// `params` table read into its configuration).
+pub(super) fn check_planner_keys(
+    file: &ExperimentFile,
+    locator: &Locator<'_>,
+    registry: &Registry,
+    fail: &Fail<'_>,
+) -> Result<Vec<Option<CustomChoice>>, ExperimentError> {
+    let mut customs = Vec::with_capacity(file.planners.len());
+    for (i, p) in file.planners.iter().enumerate() {
+        let at = format!("planners[{i}]");
+        let registered = match &p.kind {
+            KindName::Builtin(_) => None,
+            KindName::Other(name) => Some(registry.get(name).ok_or_else(|| {
+                let known: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).chain(registry.names()).collect();
+                fail(
+                    &format!("{at}.kind"),
+                    format!("unknown planner kind {name:?}: expected one of {}", known.join(", ")),
+                )
+            })?),
+        };
+        let d = match registered {
+            Some(r) => r.description,
+            None => p.kind.builtin().description().expect("a built-in kind is described"),
+        };
+        for key in locator.keys(&at) {
+            if d.key(key).is_some() || (key == "params" && registered.is_some()) {
+                continue;
+            }
+            let owners: Vec<String> = planner::describe::kinds_taking(key).map(|k| format!("{k:?}")).collect();
+            let takes: Vec<&str> = d.key_names().collect();
+            let whose = if owners.is_empty() {
+                "params is only for a registered kind's own configuration".to_string()
+            } else {
+                format!("{key} is a key of kind {}", owners.join(" and "))
+            };
+            return Err(fail(
+                &format!("{at}.{key}"),
+                format!("{whose}, not of kind {:?}, which takes: {}", d.name, takes.join(", ")),
+            ));
+        }
+        let custom = registered.map(|r| r.configure(p.params.as_ref())).transpose().map_err(|e| {
+            let path = if e.path.is_empty() { format!("{at}.params") } else { format!("{at}.params.{}", e.path) };
+            fail(&path, e.message)
+        })?;
+        customs.push(custom);
+    }
+    Ok(customs)
+}
+
+/// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
+/// obstacle speed above zero for obstacles that have one.
+pub(super) fn moves(motions: &[MotionSpec], field: Option<FieldMotion>, cells: &[Cell]) -> bool {
+    let swept = cells.iter().any(|c| c.obstacle_speed.is_some_and(|s| s > 0.0));
+    field.is_some_and(|m| m.speed.1 > 0.0)
+        || motions.iter().any(|m| m.velocity != DVec2::ZERO || (m.moving && swept))
+        || (field.is_some() && swept)
+}
+
+/// The name, the seeds and the planner names.
+pub(super) fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    if file.name.trim().is_empty() || file.name.contains(['/', '\\']) || file.name.starts_with('.') {
+        return Err(fail("name", "must be a plain, non-empty folder name".into()));
+    }
+    if file.seeds.count == 0 {
+        return Err(fail("seeds", "the seed range is empty: count must be at least 1".into()));
+    }
+    file.seeds.start.checked_add(file.seeds.count).ok_or_else(|| fail("seeds", "start + count overflows".into()))?;
+    if file.planners.is_empty() {
+        return Err(fail("planners", "at least one planner is needed".into()));
+    }
+    for (i, p) in file.planners.iter().enumerate() {
+        // (`prediction` on another kind is a foreign key: `check_planner_keys`.)
+        // A registered kind reads range rates when it says it does.
+        let predicts = p.prediction == Some(Prediction::ConstantVelocity)
+            || p.kind == PlannerKind::Vo
+            || (p.kind.builtin() == PlannerKind::Custom && p.range_rate.is_some());
+        if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
+            let at =
+                if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };
+            return Err(fail(
+                &at,
+                format!(
+                    "planner {:?} cannot use range rates: only kind \"vo\" and kind \"online\" with \
+                     prediction = \"constant_velocity\" read them (set range_rate on those planners, or \
+                     range_rate = false on this one)",
+                    planner_name(p)
+                ),
+            ));
+        }
+    }
+    let mut names = std::collections::HashSet::new();
+    for (i, p) in file.planners.iter().enumerate() {
+        let name = planner_name(p);
+        if !names.insert(name.clone()) {
+            return Err(fail(&format!("planners[{i}].name"), format!("planner name {name:?} is used twice")));
+        }
+    }
+    for r in &file.references {
+        if !names.contains(r) {
+            let have: Vec<String> = file.planners.iter().map(planner_name).collect();
+            return Err(fail("references", format!("no planner named {r:?} (have: {})", have.join(", "))));
+        }
+    }
+    Ok(())
+}
+
+/// The motion keys of fixed obstacle `i`.
+pub(super) fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result<MotionSpec, ExperimentError> {
+    let at_key = |key: &str| format!("scene.obstacles[{i}].{key}");
+    let (velocity, motion, region, when) = o.motion_keys();
+    let Some(v) = velocity else {
+        if when.is_some() {
+            return Err(fail(&at_key("at"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
+        }
+        if motion.is_some() {
+            return Err(fail(&at_key("motion"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
+        }
+        if region.is_some() {
+            return Err(fail(&at_key("region"), "is only for motion = \"bounce\", which needs a velocity".into()));
+        }
+        return Ok(MotionSpec::default());
+    };
+    let velocity = point(v);
+    Motion::linear(velocity).map_err(|e| fail(&at_key("velocity"), e.to_string()))?;
+    let kind = match motion {
+        None | Some("linear") => MotionKind::Linear,
+        Some("bounce") => MotionKind::Bounce,
+        Some(other) => {
+            return Err(fail(
+                &at_key("motion"),
+                format!("unknown motion {other:?}: expected \"linear\" or \"bounce\""),
+            ));
+        }
+    };
+    let bounce = match (kind, region) {
+        (MotionKind::Linear, None) => None,
+        (MotionKind::Linear, Some(_)) => {
+            return Err(fail(&at_key("region"), "is only for motion = \"bounce\"".into()));
+        }
+        (MotionKind::Bounce, None) => {
+            return Err(fail(&at_key("motion"), "\"bounce\" needs region = [[min_x, min_y], [max_x, max_y]]".into()));
+        }
+        (MotionKind::Bounce, Some(r)) => {
+            let region = (point(r[0]), point(r[1]));
+            Motion::bounce(velocity, (region.0, region.0), region)
+                .map_err(|e| fail(&at_key("region"), e.to_string()))?;
+            Some(region)
+        }
+    };
+    let at = match when {
+        Some(t) if !t.is_finite() => return Err(fail(&at_key("at"), format!("must be finite, got {t}"))),
+        Some(t) => t,
+        None => 0.0,
+    };
+    Ok(MotionSpec { velocity, bounce, at, moving: true })
+}
+
+pub(super) type Fixed = (Vec<Obstacle>, Vec<MotionSpec>);
+
+pub(super) fn obstacles(scene: &SceneFile, fail: &Fail<'_>) -> Result<Fixed, ExperimentError> {
+    let mut obstacles = Vec::with_capacity(scene.obstacles.len());
+    let mut motions = Vec::with_capacity(scene.obstacles.len());
+    for (i, o) in scene.obstacles.iter().enumerate() {
+        let at = format!("scene.obstacles[{i}]");
+        let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
+        // Clear of the start and goal poses in every cell: `check_body_clearance`.
+        motions.push(motion_spec(o, i, fail)?);
+        obstacles.push(built);
+    }
+    if let Some(j) = &scene.jitter {
+        for (k, v) in [("position", j.position), ("rotation", j.rotation), ("scale", j.scale)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(fail(&format!("scene.jitter.{k}"), format!("must be finite and non-negative, got {v}")));
+            }
+        }
+        if j.scale >= 1.0 {
+            return Err(fail("scene.jitter.scale", format!("must be below 1, got {}", j.scale)));
+        }
+    }
+    Ok((obstacles, motions))
+}
+
+/// The field's motion keys.
+pub(super) fn field_motion(f: &FieldFile, fail: &Fail<'_>) -> Result<Option<FieldMotion>, ExperimentError> {
+    let Some(speed) = f.speed else {
+        for (key, set) in [("heading", f.heading.is_some()), ("motion", f.motion.is_some())] {
+            if set {
+                return Err(fail(&format!("scene.field.{key}"), "needs speed = [min, max] (m/s)".into()));
+            }
+        }
+        return Ok(None);
+    };
+    let motion = FieldMotion {
+        speed: (speed[0], speed[1]),
+        heading: f.heading.map_or((0.0, std::f64::consts::TAU), |h| (h[0], h[1])),
+        bounce: f.motion == Some(MotionKind::Bounce),
+    };
+    for (key, (lo, hi)) in [("speed", motion.speed), ("heading", motion.heading)] {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(fail(&format!("scene.field.{key}"), format!("must be finite, got [{lo}, {hi}]")));
+        }
+        if lo > hi {
+            return Err(fail(&format!("scene.field.{key}"), format!("min must not exceed max, got [{lo}, {hi}]")));
+        }
+    }
+    if motion.speed.0 < 0.0 {
+        return Err(fail("scene.field.speed", format!("must not be negative, got [{}, {}]", speed[0], speed[1])));
+    }
+    Ok(Some(motion))
+}
+
+pub(super) type FieldParts = (Option<FieldSpec>, Option<FieldMotion>);
+
+pub(super) fn field(
+    scene: &SceneFile,
+    start: Pose,
+    goal: Pose,
+    fail: &Fail<'_>,
+) -> Result<FieldParts, ExperimentError> {
+    let Some(f) = &scene.field else { return Ok((None, None)) };
+    if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
+        return Err(fail("scene.field.keep_out", format!("must be finite and non-negative, got {}", f.keep_out)));
+    }
+    let s = f.shapes;
+    let spec = FieldSpec {
+        count: f.count,
+        region: (point(f.region[0]), point(f.region[1])),
+        shapes: ShapeMix {
+            circle: s.circle,
+            rectangle: s.rectangle,
+            convex: s.convex,
+            l_shape: s.l_shape,
+            u_shape: s.u_shape,
+        },
+        size: (f.size[0], f.size[1]),
+        rotate: f.rotate,
+        keep_out: vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)],
+        min_gap: f.min_gap,
+        max_attempts: f.max_attempts,
+    };
+    spec.validate().map_err(|e| fail("scene.field", e.to_string()))?;
+    Ok((Some(spec), field_motion(f, fail)?))
+}
+
+/// The cell every sweep starts from: the file's base values.
+pub(super) fn base_cell(file: &ExperimentFile, customs: &[Option<CustomChoice>]) -> Cell {
+    let (v, s) = (file.vehicle, file.sensor);
+    let planners = file
+        .planners
+        .iter()
+        .zip(customs)
+        .map(|(p, custom)| {
+            let estimator = match p.kind.builtin() {
+                PlannerKind::Fixed => EstimatorConfig { fit: p.fit, ..EstimatorConfig::fixed(p.r1) },
+                _ => EstimatorConfig { r1: p.r1, growth: p.growth, r_max: p.r_max, fit: p.fit },
+            };
+            let online = OnlineConfig {
+                estimator,
+                safe_distance: p.safe_distance,
+                track_timeout: p.track_timeout,
+                clearance: p.clearance,
+                memory: p.memory,
+                track_gate: p.track_gate,
+                prediction: p.prediction.unwrap_or_default(),
+            };
+            ResolvedPlanner {
+                name: planner_name(p),
+                kind: p.kind.builtin(),
+                online,
+                clearance: p.clearance,
+                standoff: p.standoff.unwrap_or(planner::BugConfig::default().standoff),
+                grid: (
+                    p.resolution.unwrap_or(planner::GridConfig::default().resolution),
+                    p.node_limit.unwrap_or(planner::HybridConfig::default().node_limit),
+                ),
+                fan: (p.rays, p.field_of_view),
+                range_rate: p.range_rate,
+                vo: {
+                    let d = planner::VoConfig::default();
+                    (p.horizon.unwrap_or(d.horizon), p.remember.unwrap_or(d.remember), p.gap.unwrap_or(d.gap))
+                },
+                custom: custom.clone(),
+            }
+        })
+        .collect();
+    Cell {
+        sweep: "base".into(),
+        set: Vec::new(),
+        vehicle: Vehicle { speed: v.speed, turn_radius: v.turn_radius, body_radius: v.body_radius },
+        sensor: SensorConfig {
+            range: s.range,
+            rays: s.rays,
+            field_of_view: s.field_of_view,
+            noise_std: s.noise,
+            dropout: s.dropout,
+            range_rate: s.range_rate,
+            range_rate_noise: s.range_rate_noise,
+        },
+        sensor_rate: s.rate,
+        max_time: file.max_time,
+        field_count: None,
+        obstacle_speed: None,
+        obstacle_heading: None,
+        planners,
+    }
+}
+
+/// Expands the sweeps into cells and validates each.
+pub(super) fn cells(
+    file: &ExperimentFile,
+    customs: &[Option<CustomChoice>],
+    fail: &Fail<'_>,
+) -> Result<Vec<Cell>, ExperimentError> {
+    let base = base_cell(file, customs);
+    let default_sweep = [SweepFile { name: "base".into(), ..SweepFile::default() }];
+    let sweeps = if file.sweep.is_empty() { &default_sweep[..] } else { &file.sweep[..] };
+    let mut out = Vec::new();
+    for (si, sweep) in sweeps.iter().enumerate() {
+        if let Some(key) = sweep.unknown.first() {
+            let e = key.parse::<SweepKey>().expect_err("an unknown key");
+            return Err(fail(&format!("sweep[{si}].{key}"), format!("{e} (or name)")));
+        }
+        let axes: Vec<(SweepKey, &[SweepValue])> = sweep.values.iter().map(|(k, v)| (*k, &v[..])).collect();
+        if let Some((key, _)) = axes.iter().find(|(_, v)| v.is_empty()) {
+            return Err(fail(&format!("sweep[{si}].{key}"), "the sweep list is empty".into()));
+        }
+        let total: usize =
+            axes.iter().map(|(_, v)| v.len()).try_fold(1usize, |a, n| a.checked_mul(n)).unwrap_or(usize::MAX);
+        if total.saturating_add(out.len()) > MAX_CELLS {
+            return Err(fail(
+                &format!("sweep[{si}].name"),
+                format!("{total} cells requested, above the limit of {MAX_CELLS}"),
+            ));
+        }
+        for index in 0..total {
+            // Last axis varies fastest.
+            let mut rest = index;
+            let mut chosen = vec![0usize; axes.len()];
+            for (a, (_, values)) in axes.iter().enumerate().rev() {
+                chosen[a] = rest % values.len();
+                rest /= values.len();
+            }
+            let mut cell = Cell { sweep: sweep.name.clone(), ..base.clone() };
+            for ((key, values), &j) in axes.iter().zip(&chosen) {
+                let at = format!("sweep[{si}].{key}[{j}]");
+                match key {
+                    SweepKey::FieldCount => check_field_count(file, values[j], &at, fail)?,
+                    SweepKey::ObstacleSpeed | SweepKey::ObstacleHeading => {
+                        check_obstacle_motion(file, *key, values[j], &at, fail)?;
+                    }
+                    _ => {}
+                }
+                key.apply(&values[j], &mut cell);
+                cell.set.push((*key, values[j]));
+            }
+            validate_cell(
+                &cell,
+                |key| format!("sweep[{si}].{key}[{}]", chosen[axes.iter().position(|(k, _)| *k == key).unwrap_or(0)]),
+                fail,
+            )?;
+            out.push(cell);
+        }
+    }
+    Ok(out)
+}
+
+/// A field count must be a whole number within the sensor crate's limit, for a file
+/// with a random field.
+pub(super) fn check_field_count(
+    file: &ExperimentFile,
+    v: SweepValue,
+    at: &str,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    let x = v.number().unwrap_or(f64::NAN);
+    if file.scene.field.is_none() {
+        return Err(fail(at, "field_count needs a [scene.field]".into()));
+    }
+    if !(x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= sensor::MAX_OBSTACLES as f64) {
+        return Err(fail(at, format!("must be a whole number in 0..={}, got {x}", sensor::MAX_OBSTACLES)));
+    }
+    Ok(())
+}
+
+/// An obstacle speed must be finite and non-negative and a heading finite, for a file
+/// with something to move.
+pub(super) fn check_obstacle_motion(
+    file: &ExperimentFile,
+    key: SweepKey,
+    v: SweepValue,
+    at: &str,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    let x = v.number().unwrap_or(f64::NAN);
+    let scene_movers = file.scene.obstacles.iter().any(|o| o.motion_keys().0.is_some());
+    let field_movers = file.scene.field.as_ref().is_some_and(|f| f.speed.is_some());
+    let movers = scene_movers || (key == SweepKey::ObstacleSpeed && field_movers);
+    if !movers {
+        return Err(fail(at, format!("{key} needs an obstacle with a velocity (or, for the speed, a field speed)")));
+    }
+    if !x.is_finite() || (key == SweepKey::ObstacleSpeed && x < 0.0) {
+        return Err(fail(
+            at,
+            format!("must be finite{}, got {x}", if key == SweepKey::ObstacleSpeed { " and non-negative" } else { "" }),
+        ));
+    }
+    Ok(())
+}
+
+/// Validates every planner's flight configuration of `cell`; an error points at the
+/// swept value that set the bad field (`swept(key)`), else at its base value.
+pub(super) fn validate_cell(
+    cell: &Cell,
+    swept: impl Fn(SweepKey) -> String,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    for p in 0..cell.planners.len() {
+        cell.flight(p).validate().map_err(|e| {
+            let field = e.field();
+            let at = match SweepKey::for_field(field).filter(|k| cell.value(*k).is_some()) {
+                Some(key) => swept(key),
+                None => base_path(field, p),
+            };
+            fail(&at, e.to_string())
+        })?;
+    }
+    Ok(())
+}
+
+/// Resolves figure `i`: its cells, planners and axes, all checked before any episode
+/// runs.
+pub(super) fn plot(
+    file: &ExperimentFile,
+    cells: &[Cell],
+    i: usize,
+    p: &PlotFile,
+    fail: &Fail<'_>,
+) -> Result<PlotSpec, ExperimentError> {
+    let at = |key: &str| format!("plots[{i}].{key}");
+    if p.file.is_empty() || p.file.contains(['/', '\\']) || p.file.starts_with('.') || !p.file.ends_with(".png") {
+        return Err(fail(&at("file"), format!("must be a plain file name ending in .png, got {:?}", p.file)));
+    }
+    let names: Vec<String> = file.planners.iter().map(planner_name).collect();
+    let planners = match &p.planners {
+        None => (0..names.len()).collect(),
+        Some(wanted) => wanted
+            .iter()
+            .map(|w| {
+                names.iter().position(|n| n == w).ok_or_else(|| {
+                    fail(&at("planners"), format!("no planner named {w:?} (have: {})", names.join(", ")))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    if let Some(sweep) = &p.sweep
+        && !cells.iter().any(|c| c.sweep == *sweep)
+    {
+        let sweeps: Vec<&str> = file.sweep.iter().map(|s| s.name.as_str()).collect();
+        return Err(fail(&at("sweep"), format!("no sweep named {sweep:?} (have: {})", sweeps.join(", "))));
+    }
+    let in_sweep = |c: &Cell| p.sweep.as_ref().is_none_or(|s| *s == c.sweep);
+    for key in p.fix.keys() {
+        if key.info().kind != ValueKind::Number
+            || !cells.iter().filter(|c| in_sweep(c)).any(|c| c.value(*key).is_some())
+        {
+            return Err(fail(&at("fix"), format!("{key} is not a swept number in the cells this figure shows")));
+        }
+    }
+    let shown: Vec<usize> = (0..cells.len())
+        .filter(|&c| {
+            in_sweep(&cells[c])
+                && p.fix.iter().all(|(k, v)| {
+                    cells[c].value(*k).and_then(|x| x.number()).is_some_and(|x| x.to_bits() == v.to_bits())
+                })
+        })
+        .collect();
+    if shown.is_empty() {
+        return Err(fail(&at("fix"), "no cell has these values".into()));
+    }
+    let kind = match p.kind {
+        PlotKind::Paths => PlotSpecKind::Paths { known: p.known, estimates: p.estimates },
+        PlotKind::Trend => {
+            let x = p.x.unwrap_or(SweepKey::TurnRadius);
+            let swept = |key: SweepKey| shown.iter().any(|&c| cells[c].value(key).is_some());
+            if x.info().kind != ValueKind::Number || !swept(x) {
+                return Err(fail(&at("x"), format!("{x} is not a swept number in the cells this figure shows")));
+            }
+            if let Some(s) = p.series.filter(|s| !swept(*s)) {
+                return Err(fail(&at("series"), format!("{s} is not swept in the cells this figure shows")));
+            }
+            PlotSpecKind::Trend { x, y: p.y.unwrap_or(Metric::FlownLength), series: p.series }
+        }
+    };
+    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind, legend: p.legend })
+}

@@ -1,0 +1,792 @@
+//! The experiment file as written: the serde schema of every table, kept whole for
+//! the manifest ([`ExperimentFile`]).
+
+use super::*;
+
+/// A value or a list of values (a swept key).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum OneOrMany<T> {
+    /// One value.
+    One(T),
+    /// A list: swept.
+    Many(Vec<T>),
+}
+
+impl<T> OneOrMany<T> {
+    fn into_values(self) -> Vec<T> {
+        match self {
+            OneOrMany::One(v) => vec![v],
+            OneOrMany::Many(v) => v,
+        }
+    }
+}
+
+/// By hand rather than `untagged`, so that a bad element's own message (`unknown fit
+/// "x": expected one of ...`) reaches the user.
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::IntoDeserializer;
+        struct Visitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Visitor<T> {
+            type Value = OneOrMany<T>;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a value or a list of values")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element()? {
+                    out.push(v);
+                }
+                Ok(OneOrMany::Many(out))
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+            }
+        }
+        d.deserialize_any(Visitor(std::marker::PhantomData))
+    }
+}
+
+/// The file as written.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    /// Name: the output folder is `results/<name>` and the `experiment` CSV column.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The experiment seed every episode's generators derive from.
+    #[serde(default)]
+    pub seed: u64,
+    /// The scene seeds (variants) every cell and planner is flown on.
+    pub seeds: SeedRange,
+    /// The scene.
+    pub scene: SceneFile,
+    /// The vehicle.
+    #[serde(default)]
+    pub vehicle: VehicleFile,
+    /// The sensor.
+    #[serde(default)]
+    pub sensor: SensorFile,
+    /// The planners, each flown on every cell and seed.
+    #[serde(default = "default_planners")]
+    pub planners: Vec<PlannerFile>,
+    /// Time limit per episode, seconds (default: ten times the straight-line time).
+    pub max_time: Option<f64>,
+    /// The sweeps; none means one cell with the base configuration.
+    #[serde(default)]
+    pub sweep: Vec<SweepFile>,
+    /// The figures.
+    #[serde(default)]
+    pub plots: Vec<PlotFile>,
+    /// Planners whose lengths are the references of a comparison table: each episode's
+    /// length ratio to the shortest successful reference of its cell and seed goes into
+    /// `comparison.csv`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub references: Vec<String>,
+}
+
+pub(super) fn default_planners() -> Vec<PlannerFile> {
+    vec![PlannerFile::default()]
+}
+
+/// `seeds = { start = 0, count = 50 }`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedRange {
+    /// First seed.
+    #[serde(default)]
+    pub start: u64,
+    /// How many.
+    pub count: u64,
+}
+
+/// The scene: poses, fixed obstacles with an optional jitter, or a random field.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// `[x, y, heading]`, metres and radians.
+    pub start: [f64; 3],
+    /// `[x, y, heading]`.
+    pub goal: [f64; 3],
+    /// Fixed obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleFile>,
+    /// Per-seed variants of the fixed obstacles (seed 0 of the picture is unjittered).
+    pub jitter: Option<JitterFile>,
+    /// A seeded random field instead of (or besides) the fixed obstacles.
+    pub field: Option<FieldFile>,
+}
+
+/// One fixed obstacle.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleFile {
+    /// A disc.
+    Circle {
+        /// Centre `[x, y]`.
+        center: [f64; 2],
+        /// Radius, metres.
+        radius: f64,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
+    },
+    /// A rotated rectangle.
+    Rectangle {
+        /// Centre.
+        center: [f64; 2],
+        /// Width along the rotated x axis.
+        width: f64,
+        /// Height.
+        height: f64,
+        /// Rotation, radians.
+        #[serde(default)]
+        rotation: f64,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
+    },
+    /// A convex polygon.
+    ConvexPolygon {
+        /// Vertices `[[x, y], ...]`.
+        vertices: Vec<[f64; 2]>,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
+    },
+    /// A simple polygon.
+    Polygon {
+        /// Vertices.
+        vertices: Vec<[f64; 2]>,
+        /// Velocity `[vx, vy]`, m/s (default: static).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
+        /// is resolved, so that a bad one is reported on its own line.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<String>,
+        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<[[f64; 2]; 2]>,
+        /// The time, seconds, at which the obstacle is where the file puts it
+        /// (default 0): an encounter's meeting point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<f64>,
+    },
+    /// An L shape.
+    LShape(ArmsFile),
+    /// A U shape, open towards local +y.
+    UShape(ArmsFile),
+}
+
+/// The size of an L or U shape.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmsFile {
+    /// Centre of its bounding box.
+    pub center: [f64; 2],
+    /// Width.
+    pub width: f64,
+    /// Height.
+    pub height: f64,
+    /// Arm or wall thickness.
+    pub thickness: f64,
+    /// Rotation, radians.
+    #[serde(default)]
+    pub rotation: f64,
+    /// Velocity `[vx, vy]`, m/s (default: static).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// `linear` (default) or `bounce` (off `region`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<String>,
+    /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<[[f64; 2]; 2]>,
+    /// The time, seconds, at which the obstacle is where the file puts it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+}
+
+/// How a moving obstacle moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// At a constant velocity for ever.
+    Linear,
+    /// Reflecting off a region's sides.
+    Bounce,
+}
+
+/// An obstacle's motion keys as written: velocity, motion, region.
+pub(super) type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>, Option<f64>);
+
+impl ObstacleFile {
+    /// Its motion keys.
+    pub(super) fn motion_keys(&self) -> MotionKeys<'_> {
+        match self {
+            ObstacleFile::Circle { velocity, motion, region, at, .. }
+            | ObstacleFile::Rectangle { velocity, motion, region, at, .. }
+            | ObstacleFile::ConvexPolygon { velocity, motion, region, at, .. }
+            | ObstacleFile::Polygon { velocity, motion, region, at, .. } => {
+                (*velocity, motion.as_deref(), *region, *at)
+            }
+            ObstacleFile::LShape(a) | ObstacleFile::UShape(a) => (a.velocity, a.motion.as_deref(), a.region, a.at),
+        }
+    }
+}
+
+/// Jitter of fixed obstacles per seed.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JitterFile {
+    /// Each coordinate of each obstacle moves uniformly in `[-position, position]` m.
+    #[serde(default)]
+    pub position: f64,
+    /// Rotation uniform in `[-rotation, rotation]` radians about its centre.
+    #[serde(default)]
+    pub rotation: f64,
+    /// Scale uniform in `[1 - scale, 1 + scale]`.
+    #[serde(default)]
+    pub scale: f64,
+}
+
+/// A random field.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldFile {
+    /// Obstacle count.
+    pub count: usize,
+    /// `[[min_x, min_y], [max_x, max_y]]`.
+    pub region: [[f64; 2]; 2],
+    /// Shape weights.
+    #[serde(default)]
+    pub shapes: ShapesFile,
+    /// `[min, max]` enclosing radius, metres.
+    pub size: [f64; 2],
+    /// Random rotations.
+    #[serde(default = "yes")]
+    pub rotate: bool,
+    /// Radius of the discs around start and goal no obstacle may touch, metres.
+    #[serde(default)]
+    pub keep_out: f64,
+    /// Smallest distance between obstacles, metres.
+    #[serde(default)]
+    pub min_gap: f64,
+    /// Placement attempts per obstacle.
+    #[serde(default = "default_attempts")]
+    pub max_attempts: usize,
+    /// `[min, max]` obstacle speed, m/s (default: static obstacles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<[f64; 2]>,
+    /// `[min, max]` obstacle heading, radians (default `[0, 2π]`; needs `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<[f64; 2]>,
+    /// `linear` (default) or `bounce` off the region (needs `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionKind>,
+}
+
+pub(super) fn yes() -> bool {
+    true
+}
+
+pub(super) fn default_attempts() -> usize {
+    1000
+}
+
+/// Shape weights of a field.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShapesFile {
+    /// Discs.
+    #[serde(default)]
+    pub circle: f64,
+    /// Rectangles.
+    #[serde(default)]
+    pub rectangle: f64,
+    /// Convex polygons.
+    #[serde(default)]
+    pub convex: f64,
+    /// L shapes.
+    #[serde(default)]
+    pub l_shape: f64,
+    /// U shapes.
+    #[serde(default)]
+    pub u_shape: f64,
+}
+
+impl Default for ShapesFile {
+    fn default() -> Self {
+        ShapesFile { circle: 1.0, rectangle: 1.0, convex: 1.0, l_shape: 1.0, u_shape: 1.0 }
+    }
+}
+
+/// The vehicle. A missing key takes its value from [`VehicleFile::default`].
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleFile {
+    /// `v`, m/s.
+    pub speed: f64,
+    /// `r`, metres.
+    pub turn_radius: f64,
+    /// Metres.
+    pub body_radius: f64,
+}
+
+impl Default for VehicleFile {
+    fn default() -> Self {
+        VehicleFile { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 }
+    }
+}
+
+/// The sensor. A missing key takes its value from [`SensorFile::default`].
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorFile {
+    /// `D_sens`, metres (`sensor_range` in sweeps and the CSV).
+    pub range: f64,
+    /// Ticks per second (`sensor_rate`).
+    pub rate: f64,
+    /// Rays of the fan.
+    pub rays: u32,
+    /// Fan width, radians.
+    pub field_of_view: f64,
+    /// Range noise standard deviation, metres.
+    pub noise: f64,
+    /// Dropout probability.
+    pub dropout: f64,
+    /// Each hit also reports the obstacle's velocity along the ray (Doppler).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub range_rate: bool,
+    /// Range-rate noise standard deviation, m/s.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub range_rate_noise: f64,
+}
+
+pub(super) fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+impl Default for SensorFile {
+    fn default() -> Self {
+        SensorFile {
+            range: 30.0,
+            rate: 20.0,
+            rays: 1,
+            field_of_view: 0.0,
+            noise: 0.0,
+            dropout: 0.0,
+            range_rate: false,
+            range_rate_noise: 0.0,
+        }
+    }
+}
+
+/// Which planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlannerKind {
+    /// The paper's online planner.
+    Online,
+    /// Online with one fixed radius (`r1`) for every estimate.
+    Fixed,
+    /// The known-map planner on the true obstacles.
+    Known,
+    /// Boundary following (needs a fan).
+    Bug,
+    /// Occupancy grid and hybrid A*.
+    Grid,
+    /// Hybrid A* on the true map (a second reference).
+    KnownGrid,
+    /// The obstacle-free Dubins path, never replanned (the floor).
+    Direct,
+    /// Reactive velocity obstacles.
+    Vo,
+    /// A kind from outside the workspace ([`crate::registry::Registry`]; never parsed
+    /// by this name, not in [`Named::ALL`]).
+    Custom,
+}
+
+impl Named for PlannerKind {
+    const WHAT: &'static str = "planner kind";
+    const ALL: &'static [PlannerKind] = &[
+        PlannerKind::Online,
+        PlannerKind::Fixed,
+        PlannerKind::Known,
+        PlannerKind::Bug,
+        PlannerKind::Grid,
+        PlannerKind::KnownGrid,
+        PlannerKind::Direct,
+        PlannerKind::Vo,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Online => "online",
+            PlannerKind::Fixed => "fixed",
+            PlannerKind::Known => "known",
+            PlannerKind::Bug => "bug",
+            PlannerKind::Grid => "grid",
+            PlannerKind::KnownGrid => "known_grid",
+            PlannerKind::Direct => "direct",
+            PlannerKind::Vo => "vo",
+            PlannerKind::Custom => "custom",
+        }
+    }
+}
+
+planner::impl_named!(PlannerKind);
+
+impl PlannerKind {
+    /// What a built-in kind says of itself: its keys and needs (`None` for
+    /// [`PlannerKind::Custom`], whose description is its registered kind's).
+    pub fn description(self) -> Option<&'static planner::describe::Description> {
+        planner::describe::description(self.name())
+    }
+}
+
+/// A planner's `kind` as written: a built-in kind, or another name, which must be a
+/// registered kind ([`crate::registry::Registry`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum KindName {
+    /// A built-in kind.
+    Builtin(PlannerKind),
+    /// Any other name.
+    Other(String),
+}
+
+impl KindName {
+    /// The name as written.
+    pub fn name(&self) -> &str {
+        match self {
+            KindName::Builtin(k) => k.name(),
+            KindName::Other(s) => s,
+        }
+    }
+
+    /// The built-in kind, or [`PlannerKind::Custom`].
+    pub fn builtin(&self) -> PlannerKind {
+        match self {
+            KindName::Builtin(k) => *k,
+            KindName::Other(_) => PlannerKind::Custom,
+        }
+    }
+}
+
+impl PartialEq<PlannerKind> for KindName {
+    fn eq(&self, other: &PlannerKind) -> bool {
+        matches!(self, KindName::Builtin(k) if k == other)
+    }
+}
+
+impl Serialize for KindName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for KindName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<KindName, D::Error> {
+        let name = String::deserialize(d)?;
+        Ok(match name.parse::<PlannerKind>() {
+            Ok(k) => KindName::Builtin(k),
+            Err(_) => KindName::Other(name),
+        })
+    }
+}
+
+/// One planner. A missing key takes its value from [`PlannerFile::default`] (SPEC
+/// §3.3's defaults).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerFile {
+    /// Label in the CSV and legends (default: the kind).
+    pub name: Option<String>,
+    /// Which planner.
+    pub kind: KindName,
+    /// `D_safe`, metres.
+    pub safe_distance: f64,
+    /// `R1`, metres.
+    pub r1: f64,
+    /// `R2 / R1`.
+    pub growth: f64,
+    /// `R_max`, metres.
+    pub r_max: f64,
+    /// `none`, `circumcircle` or `least_squares`.
+    pub fit: Fit,
+    /// `current` or `all`.
+    pub memory: Memory,
+    /// `T`, seconds.
+    pub track_timeout: f64,
+    /// Inflation, metres.
+    pub clearance: f64,
+    /// Track gate, metres (off when absent).
+    pub track_gate: Option<f64>,
+    /// `bug`: the distance held to the boundary, metres (default 4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub standoff: Option<f64>,
+    /// `grid`, `known_grid`: cell size, metres (default 0.5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<f64>,
+    /// `grid`, `known_grid`: poses one hybrid A* search may expand (default 4000).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub node_limit: Option<usize>,
+    /// This planner's sensor rays, in place of `sensor.rays`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rays: Option<u32>,
+    /// This planner's fan width, radians, in place of `sensor.field_of_view`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field_of_view: Option<f64>,
+    /// `online`: `none` (the paper) or `constant_velocity` (SPEC §3.5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prediction: Option<Prediction>,
+    /// Whether this planner's sensor reports range rates, in place of
+    /// `sensor.range_rate`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_rate: Option<bool>,
+    /// `vo`: the collision cones' time horizon, seconds (default 8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<f64>,
+    /// `vo`: how long an obstacle not seen again is remembered, seconds (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remember: Option<f64>,
+    /// `vo`: neighbouring rays' hits closer than this are one obstacle, metres
+    /// (default 3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
+    /// A registered kind's own configuration ([`crate::registry`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub params: Option<toml::Table>,
+}
+
+impl Default for PlannerFile {
+    /// The planner crate's defaults (SPEC §3.3), so they are written down once.
+    fn default() -> Self {
+        let online = OnlineConfig::default();
+        let estimator = online.estimator;
+        PlannerFile {
+            name: None,
+            kind: KindName::Builtin(PlannerKind::Online),
+            safe_distance: online.safe_distance,
+            r1: estimator.r1,
+            growth: estimator.growth,
+            r_max: estimator.r_max,
+            fit: estimator.fit,
+            memory: online.memory,
+            track_timeout: online.track_timeout,
+            clearance: online.clearance,
+            track_gate: online.track_gate,
+            standoff: None,
+            resolution: None,
+            node_limit: None,
+            rays: None,
+            field_of_view: None,
+            prediction: None,
+            range_rate: None,
+            horizon: None,
+            remember: None,
+            gap: None,
+            params: None,
+        }
+    }
+}
+
+/// One sweep: its name and the keys it sets, a list for a swept key. The keys are
+/// [`SweepKey`]s; each value is parsed to its key's type.
+#[derive(Debug, Clone, Default)]
+pub struct SweepFile {
+    /// Name, for the `sweep` CSV column and plots.
+    pub name: String,
+    /// Each key the sweep sets and its values, in axis order.
+    pub values: BTreeMap<SweepKey, Vec<SweepValue>>,
+    /// Keys that are not sweep keys: refused when the file is resolved, where the
+    /// key's own line is known.
+    pub unknown: Vec<String>,
+}
+
+impl<'de> Deserialize<'de> for SweepFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = SweepFile;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a sweep table: `name` and sweep keys")
+            }
+
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<SweepFile, A::Error> {
+                use serde::de::Error;
+                let mut sweep = SweepFile::default();
+                let mut named = false;
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "name" {
+                        sweep.name = map.next_value()?;
+                        named = true;
+                        continue;
+                    }
+                    let Ok(key) = key.parse::<SweepKey>() else {
+                        map.next_value::<serde::de::IgnoredAny>()?;
+                        sweep.unknown.push(key);
+                        continue;
+                    };
+                    let values: Vec<SweepValue> = match key.info().kind {
+                        ValueKind::Number => map
+                            .next_value::<OneOrMany<f64>>()?
+                            .into_values()
+                            .into_iter()
+                            .map(SweepValue::Number)
+                            .collect(),
+                        ValueKind::Fit => {
+                            map.next_value::<OneOrMany<Fit>>()?.into_values().into_iter().map(SweepValue::Fit).collect()
+                        }
+                        ValueKind::Memory => map
+                            .next_value::<OneOrMany<Memory>>()?
+                            .into_values()
+                            .into_iter()
+                            .map(SweepValue::Memory)
+                            .collect(),
+                    };
+                    sweep.values.insert(key, values);
+                }
+                if !named {
+                    return Err(A::Error::missing_field("name"));
+                }
+                Ok(sweep)
+            }
+        }
+        d.deserialize_map(Visitor)
+    }
+}
+
+impl Serialize for SweepFile {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(1 + self.values.len()))?;
+        map.serialize_entry("name", &self.name)?;
+        for (key, values) in &self.values {
+            map.serialize_entry(key.name(), values)?;
+        }
+        map.end()
+    }
+}
+
+/// One figure.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotFile {
+    /// `paths` (flown paths on the unjittered scene) or `trend` (metric against a
+    /// swept key, mean with 95% CI).
+    pub kind: PlotKind,
+    /// File name inside the output folder.
+    pub file: String,
+    /// Title.
+    #[serde(default)]
+    pub title: String,
+    /// The sweep whose cells it shows (default: all cells).
+    pub sweep: Option<String>,
+    /// Planners it shows (default: all).
+    pub planners: Option<Vec<String>>,
+    /// For `paths`: draw the known-map path too.
+    #[serde(default)]
+    pub known: bool,
+    /// For `paths`: draw estimate circles (dashed).
+    #[serde(default = "yes")]
+    pub estimates: bool,
+    /// For `trend`: the swept key on the x axis (default `turn_radius`).
+    pub x: Option<SweepKey>,
+    /// For `trend`: the metric on the y axis (default `flown_length`).
+    pub y: Option<Metric>,
+    /// For `trend`: a second swept key; one series per value of it (and planner).
+    pub series: Option<SweepKey>,
+    /// Only cells whose swept keys have these values, e.g. `{ growth = 1.5 }`.
+    #[serde(default)]
+    pub fix: BTreeMap<SweepKey, f64>,
+    /// For `trend`: where the legend goes (default: the emptiest corner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub legend: Option<LegendPlace>,
+}
+
+/// Where a trend plot's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegendPlace {
+    /// Top left.
+    UpperLeft,
+    /// Top right.
+    UpperRight,
+    /// Halfway up, left.
+    MiddleLeft,
+    /// Halfway up, right.
+    MiddleRight,
+    /// The centre.
+    Middle,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
+}
+
+/// What a figure is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlotKind {
+    /// Flown paths.
+    Paths,
+    /// Metric against a parameter.
+    Trend,
+}
