@@ -18,6 +18,7 @@ pub mod registry;
 pub mod replay;
 pub mod report;
 pub mod resume;
+pub mod run;
 pub mod scene;
 pub mod shard;
 pub mod stats;

@@ -11,9 +11,10 @@ use geometry::Segment;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use runner::config::Experiment;
 use runner::report::RunInfo;
+use runner::run::{Failure, RunOptions, bad_input, pool, run_failed};
 use runner::shard::{self, ShardSpec};
-use runner::sweep::{self, EpisodeId, Totals, Writers};
-use runner::{output, replay, report, resume, scene};
+use runner::sweep::{self, EpisodeId, Totals};
+use runner::{output, replay, scene};
 
 /// `println!` that fails instead of panicking when standard output is closed (a
 /// broken pipe ends the program quietly, as Unix tools do: see [`main`]).
@@ -148,20 +149,6 @@ struct SteppingArg {
     /// reference). Same results.
     #[arg(long = "stepping", value_name = "STEPPING", default_value = "events")]
     value: planner::Stepping,
-}
-
-/// A failure and its exit code.
-struct Failure {
-    code: u8,
-    error: anyhow::Error,
-}
-
-fn bad_input(error: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 2, error: error.into() }
-}
-
-fn run_failed(error: impl Into<anyhow::Error>) -> Failure {
-    Failure { code: 1, error: error.into() }
 }
 
 fn main() -> ExitCode {
@@ -305,15 +292,6 @@ fn fly(args: &FlyArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Failure> {
-    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err(bad_input(anyhow::anyhow!("--threads must be at least 1")));
-    }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(run_failed)?;
-    Ok((pool, threads))
-}
-
 fn check(
     experiments: &Path,
     results: &Path,
@@ -361,20 +339,6 @@ fn check(
     )))
 }
 
-/// The output folder, created and probed for writing.
-fn output_dir(cli: &Cli, experiment: &Experiment) -> Result<PathBuf, Failure> {
-    let dir = cli.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&experiment.file.name));
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("output folder {} cannot be created", dir.display()))
-        .map_err(bad_input)?;
-    let probe = dir.join(".runner-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("output folder {} cannot be written", dir.display()))
-        .map_err(bad_input)?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(dir)
-}
-
 fn progress_bar(cli: &Cli, experiment: &Experiment, episodes: u64) -> ProgressBar {
     let bar = ProgressBar::new(episodes);
     if cli.no_progress || !std::io::stderr().is_terminal() {
@@ -389,85 +353,12 @@ fn progress_bar(cli: &Cli, experiment: &Experiment, episodes: u64) -> ProgressBa
     bar
 }
 
-/// The partial output files of a run and where they go when it finishes.
-struct Partials {
-    episodes: PathBuf,
-    timing: PathBuf,
-    meta: PathBuf,
-}
-
-/// A partial file opened for appending, cut to `keep` bytes.
-fn reopen(file: &Path, keep: u64) -> Result<std::fs::File, Failure> {
-    use std::io::{Seek, SeekFrom};
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(file)
-        .and_then(|f| f.set_len(keep).map(|()| f))
-        .with_context(|| format!("cannot reopen {}", file.display()))
-        .map_err(run_failed)?;
-    f.seek(SeekFrom::End(0)).map_err(run_failed)?;
-    Ok(f)
-}
-
-/// Opens the partial files (fresh, or kept from an interrupted run): the totals so
-/// far, the episodes done, and the two files positioned for appending.
-fn open_partials(
-    cli: &Cli,
-    experiment: &Experiment,
-    ids: std::ops::Range<u64>,
-    p: &Partials,
-) -> Result<(Totals, u64, [std::fs::File; 2]), Failure> {
-    let key = shard::resume_fingerprint(experiment, cli.shard);
-    if cli.resume {
-        let resumed = resume::read(experiment, ids.clone(), &key, &p.episodes, &p.timing).map_err(bad_input)?;
-        let files = [reopen(&p.episodes, resumed.valid_bytes)?, reopen(&p.timing, resumed.timing_bytes)?];
-        eprintln!("{}: resuming after {} of {} episodes", experiment.file.name, resumed.done, ids.end - ids.start);
-        return Ok((resumed.totals, resumed.done, files));
-    }
-    std::fs::write(&p.meta, key).with_context(|| format!("cannot write {}", p.meta.display())).map_err(bad_input)?;
-    let create =
-        |f: &Path| std::fs::File::create(f).with_context(|| format!("cannot write {}", f.display())).map_err(bad_input);
-    Ok((Totals::new(experiment), 0, [create(&p.episodes)?, create(&p.timing)?]))
-}
-
-fn writer(file: std::fs::File, with_header: bool) -> csv::Writer<std::io::BufWriter<std::fs::File>> {
-    csv::WriterBuilder::new().has_headers(with_header).from_writer(std::io::BufWriter::new(file))
-}
-
-/// The episode ids this run flies: all, or its shard's slice.
-fn run_ids(cli: &Cli, experiment: &Experiment, path: &Path) -> Result<std::ops::Range<u64>, Failure> {
-    let total = experiment.episode_count();
-    match cli.shard {
-        None => Ok(0..total),
-        Some(s) if s.n > total => Err(bad_input(anyhow::anyhow!(
-            "{}: --shard {s}: the experiment has {total} episodes, fewer than {} shards",
-            path.display(),
-            s.n
-        ))),
-        Some(s) => Ok(s.range(total)),
-    }
-}
-
 fn run(cli: &Cli) -> Result<(), Failure> {
     let path = cli.experiment.as_ref().expect("clap requires the experiment");
     let experiment = Experiment { stepping: cli.stepping.value, ..load(path)? };
-    let ids = run_ids(cli, &experiment, path)?;
-    let (pool, threads) = pool(cli.threads)?;
-    // A scene that cannot be built is bad input: find out before writing anything.
-    let first = experiment.file.seeds.start;
-    // One cell per distinct scene (field count, obstacle speed and heading: the only
-    // ways cells' scenes differ).
-    let mut scenes = std::collections::BTreeSet::new();
-    let key = |c: &runner::config::Cell| {
-        (c.field_count, c.obstacle_speed.map(f64::to_bits), c.obstacle_heading.map(f64::to_bits))
-    };
-    for cell in experiment.cells.iter().filter(|c| scenes.insert(key(c))) {
-        scene::world(&experiment, cell, first, true)
-            .map_err(|e| bad_input(anyhow::anyhow!("{}: scene seed {first}: {e}", path.display())))?;
-    }
     if cli.dry_run {
+        let ids = runner::run::ids(&experiment, cli.shard)?;
+        runner::run::check_scenes(&experiment)?;
         let shard = cli.shard.map_or(String::new(), |s| format!(" shard {s}:"));
         let cells = experiment.cells.len();
         out!(
@@ -480,67 +371,35 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         );
         return Ok(());
     }
-    let dir = output_dir(cli, &experiment)?;
-    let bar = progress_bar(cli, &experiment, ids.end - ids.start);
-    let (csv_file, timing_file) = (dir.join("episodes.csv"), dir.join("timing.csv"));
-    let episodes = output::temporary(&csv_file);
-    let partials = Partials { meta: resume::meta_file(&episodes), timing: output::temporary(&timing_file), episodes };
-    let clock = Instant::now();
-    let (mut totals, done, [episodes_out, timing_out]) = open_partials(cli, &experiment, ids.clone(), &partials)?;
-    if cli.shard.is_some() {
-        // A shard folder holds a manifest only once the shard has finished (removed
-        // only now, so that a refused `--resume` leaves a finished shard as it was).
-        match std::fs::remove_file(dir.join("manifest.json")) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(run_failed(e)),
-            _ => {}
-        }
-    }
-    bar.inc(done);
-    {
-        // A header only into a file that has none yet (a resumed one keeps its own).
-        let mut episodes = writer(episodes_out, done == 0 && !has_content(&partials.episodes));
-        let mut timing = writer(timing_out, done == 0 && !has_content(&partials.timing));
-        let out = Writers { episodes: &mut episodes, timing: &mut timing };
-        let rest = ids.start + done..ids.end;
-        pool.install(|| sweep::run(&experiment, rest, out, &mut totals, &|n| bar.inc(n))).map_err(run_failed)?;
-        if totals.episodes == 0 {
-            return Err(run_failed(anyhow::anyhow!("no episodes were run")));
-        }
-        episodes.flush().map_err(run_failed)?;
-        timing.flush().map_err(run_failed)?;
-    }
-    output::commit(&partials.episodes, &csv_file).map_err(run_failed)?;
-    output::commit(&partials.timing, &timing_file).map_err(run_failed)?;
-    let _ = std::fs::remove_file(&partials.meta);
-    bar.finish_and_clear();
-    let wall = clock.elapsed().as_secs_f64();
-    let run = RunInfo {
-        wall_time_s: wall,
-        episodes_flown: totals.episodes - done,
-        resumed: done,
-        threads,
-        shards: cli.shard.map_or(serde_json::Value::Null, |s| serde_json::json!({ "k": s.k, "n": s.n })),
+    let total = runner::run::ids(&experiment, cli.shard)?;
+    let bar = progress_bar(cli, &experiment, total.end - total.start);
+    let options = RunOptions {
+        out: cli.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&experiment.file.name)),
+        threads: cli.threads,
+        resume: cli.resume,
+        shard: cli.shard,
+        progress: &|n| bar.inc(n),
+        notice: &|m| bar.suspend(|| eprintln!("{m}")),
     };
+    let done = runner::run::run(&experiment, &options)?;
+    bar.finish_and_clear();
+    let t = &done.totals;
     match cli.shard {
-        None => finish(&experiment, &totals, &dir, run, &pool),
-        Some(s) => {
-            report::run_json(&experiment, &run, &dir.join("run.json")).map_err(run_failed)?;
-            shard::write_manifest(&experiment, s, &dir).map_err(run_failed)?;
-            eprintln!(
-                "{} shard {s}: episodes {}..{}, {} successes, {} collisions, {} timeouts in {:.2} s ({} threads) -> {}",
-                experiment.file.name,
-                ids.start,
-                ids.end,
-                totals.successes,
-                totals.collisions,
-                totals.timeouts,
-                wall,
-                threads,
-                dir.display()
-            );
-            Ok(())
-        }
+        None => report_finished(&experiment, t, &done.dir, &done.run, &done.figures),
+        Some(s) => eprintln!(
+            "{} shard {s}: episodes {}..{}, {} successes, {} collisions, {} timeouts in {:.2} s ({} threads) -> {}",
+            experiment.file.name,
+            done.ids.start,
+            done.ids.end,
+            t.successes,
+            t.collisions,
+            t.timeouts,
+            done.run.wall_time_s,
+            done.run.threads,
+            done.dir.display()
+        ),
     }
+    Ok(())
 }
 
 /// Joins shard folders into the single-machine outputs in `out`.
@@ -575,29 +434,14 @@ fn merge(out: &Path, threads: Option<usize>, dirs: &[PathBuf]) -> Result<(), Fai
         threads,
         shards: serde_json::Value::Array(shards),
     };
-    finish(&merged.experiment, &merged.totals, out, run, &pool)?;
+    let figures = runner::run::finish(&merged.experiment, &merged.totals, out, &run, &pool)?;
+    report_finished(&merged.experiment, &merged.totals, out, &run, &figures);
     eprintln!("merge: {} shards joined in {:.2} s", merged.shards.len(), clock.elapsed().as_secs_f64());
     Ok(())
 }
 
-/// Whether a partial file already holds bytes (a resumed run cut before its header).
-fn has_content(file: &Path) -> bool {
-    std::fs::metadata(file).is_ok_and(|m| m.len() > 0)
-}
-
-/// Writes the summary, the manifest, `run.json` and the figures, and reports.
-fn finish(
-    experiment: &Experiment,
-    totals: &Totals,
-    dir: &Path,
-    run: RunInfo,
-    pool: &rayon::ThreadPool,
-) -> Result<(), Failure> {
-    report::summary(experiment, totals, &dir.join("summary.csv")).map_err(run_failed)?;
-    report::manifest(experiment, totals, &dir.join("manifest.json")).map_err(run_failed)?;
-    report::run_json(experiment, &run, &dir.join("run.json")).map_err(run_failed)?;
-    runner::comparison::write(experiment, dir).map_err(run_failed)?;
-    let figures = pool.install(|| report::figures(experiment, totals, dir)).map_err(run_failed)?;
+/// The line a finished run (or merge) ends with.
+fn report_finished(experiment: &Experiment, totals: &Totals, dir: &Path, run: &RunInfo, figures: &[String]) {
     eprintln!(
         "{}: {} episodes, {} successes, {} collisions, {} timeouts in {:.2} s ({:.0} episodes/s, {} threads) -> {}{}",
         experiment.file.name,
@@ -611,5 +455,4 @@ fn finish(
         dir.display(),
         if figures.is_empty() { String::new() } else { format!(" (figures: {})", figures.join(", ")) }
     );
-    Ok(())
 }

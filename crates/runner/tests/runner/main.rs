@@ -3,6 +3,7 @@
 mod bad_input;
 mod cli;
 mod interrupt;
+mod library;
 mod moving;
 mod replay;
 mod shard;
