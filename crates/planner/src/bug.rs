@@ -34,7 +34,7 @@ use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
 use crate::clear_run::{clear_run, curvature_grid};
 use crate::describe::{Description, Key, Needs, SENSING_KEYS};
-use crate::error::{ConfigError, ConfigField, check_positive};
+use crate::error::{ConfigError, ConfigField, check_positive, check_safe_distance};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 
 /// Sliding-surface gain `χ`, 1/s: how fast the distance error is driven to zero.
@@ -91,10 +91,7 @@ impl BugConfig {
                 value: f64::from(rays),
             });
         }
-        if self.safe_distance > sensor_range {
-            return Err(ConfigError::SafeDistanceAboveRange { safe_distance: self.safe_distance, sensor_range });
-        }
-        Ok(())
+        check_safe_distance(self.safe_distance, sensor_range)
     }
 }
 
@@ -264,13 +261,11 @@ fn clear_arc(pose: Pose, k: f64, points: &[DVec2], margin: f64, horizon: f64) ->
 impl Planner for BugPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
         self.goal = goal;
-        match DubinsPath::shortest(start, goal, self.turn_radius) {
-            Ok(p) => {
-                self.path = p.to_path();
-                Begin::Follow(self.path.clone())
-            }
-            Err(_) => Begin::NoPath,
+        let begin = Begin::dubins(start, goal, self.turn_radius);
+        if let Begin::Follow(path) = &begin {
+            self.path = path.clone();
         }
+        begin
     }
 
     fn tick(&mut self, o: &Observation<'_>) -> Decision {

@@ -169,6 +169,14 @@ impl ConfigError {
     }
 }
 
+/// The rule `safe_distance <= sensor_range` (SPEC §2: an error, not a clamp).
+pub(crate) fn check_safe_distance(safe_distance: f64, sensor_range: f64) -> Result<(), ConfigError> {
+    if safe_distance > sensor_range {
+        return Err(ConfigError::SafeDistanceAboveRange { safe_distance, sensor_range });
+    }
+    Ok(())
+}
+
 pub(crate) fn check_positive(field: ConfigField, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(())

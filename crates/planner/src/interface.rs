@@ -8,7 +8,7 @@
 //! plans it made on the way ([`PlanEvent`]) and, for traces, a note on what it did. The
 //! loop knows no planner by name, and this module imports none.
 
-use geometry::{Circle, Path, Pose, Turn};
+use geometry::{Circle, DubinsPath, Path, Pose, Turn};
 use sensor::Reading;
 
 /// What the planner sees at one tick.
@@ -47,6 +47,14 @@ pub enum Begin {
     Follow(Path),
     /// There is no path at all: the episode ends at once (as a timeout).
     NoPath,
+}
+
+impl Begin {
+    /// The obstacle-free Dubins path from `start` to `goal` at turning radius `r`, or
+    /// no path (poses the solver refuses): how most sensing planners begin.
+    pub fn dubins(start: Pose, goal: Pose, r: f64) -> Begin {
+        DubinsPath::shortest(start, goal, r).map_or(Begin::NoPath, |p| Begin::Follow(p.to_path()))
+    }
 }
 
 /// A planner's counters, for `episodes.csv`.

@@ -51,7 +51,9 @@ pub use occupancy::OccupancyGrid;
 pub use online::{
     Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction, VELOCITY_REPLAN,
 };
-pub use planners::{DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner};
+pub use planners::{
+    DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner, reference_path,
+};
 pub use velocity::{
     CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MEMORY,
     RATE_MISFIT, RIDGE, RateModel, RateSums, RateWindow, SIGNIFICANCE, STILL, TICK_HITS, TickFit,

@@ -11,11 +11,12 @@
 use geometry::{Circle, DVec2, Pose, Turn};
 
 use crate::describe::{self, Description, Key, Needs};
-use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
+use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
 use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
+use crate::flight::Vehicle;
 use crate::interface::{Decision, EventNote, PlanEvent};
 use crate::names::Named;
-use crate::predict::{Effort, Kinematics, MovingCircle, plan_moving};
+use crate::predict::{Effort, MovingCircle, plan_moving};
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 use crate::velocity::{CentreSums, RateModel, RateWindow, TickFit, track_velocity};
 
@@ -185,10 +186,7 @@ impl OnlineConfig {
         if let Some(g) = self.track_gate {
             check_positive(ConfigField::TrackGate, g)?;
         }
-        if self.safe_distance > sensor_range {
-            return Err(ConfigError::SafeDistanceAboveRange { safe_distance: self.safe_distance, sensor_range });
-        }
-        Ok(())
+        check_safe_distance(self.safe_distance, sensor_range)
     }
 }
 
@@ -613,7 +611,8 @@ impl OnlinePlanner {
             // remembered ones stay.
             self.planned_velocity.push(self.velocity);
             let mover = MovingCircle { circle: e.circle, velocity: self.velocity };
-            let kinematics = Kinematics { speed: self.speed, turn_radius: self.turn_radius };
+            // Predictive plans keep a clearance, not the body radius: none is needed here.
+            let kinematics = Vehicle { speed: self.speed, turn_radius: self.turn_radius, body_radius: 0.0 };
             let effort = if why == Plan::New { Effort::FULL } else { Effort::RETRY };
             plan_moving(
                 &mut self.graph,

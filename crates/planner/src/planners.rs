@@ -9,7 +9,7 @@
 //! - [`BugPlanner`], [`GridPlanner`], [`crate::VoPlanner`]: the baselines;
 //! - [`DirectPlanner`]: the obstacle-free Dubins path, never replanned (the floor).
 
-use geometry::{DubinsPath, Pose};
+use geometry::{Path, Pose};
 use rand::Rng;
 use sensor::{SensorConfig, World};
 
@@ -117,6 +117,22 @@ pub(crate) const DIRECT: Description = Description {
     keys: &[],
     needs: Needs { senses: false, knows_map: false, range_rates: false, moving: true },
 };
+
+/// The reference path of an episode, as the `known` planner would fly it: on a static
+/// world the tangent-graph path round the true enclosing circles inflated by
+/// `clearance` (at least the turning radius), on a moving one the clairvoyant plan.
+/// `None` when there is none.
+pub fn reference_path(world: &World, (start, goal): (Pose, Pose), vehicle: &Vehicle, clearance: f64) -> Option<Path> {
+    let mut known = if world.is_static() {
+        KnownPlanner::new(world, clearance, vehicle.turn_radius)
+    } else {
+        KnownPlanner::moving(world, clearance, vehicle, (start, goal))
+    };
+    match known.begin(start, goal) {
+        Begin::Follow(path) => Some(path),
+        Begin::NoPath => None,
+    }
+}
 
 /// Everything an episode needs besides the world and the poses.
 #[derive(Debug, Clone, PartialEq)]
@@ -229,8 +245,7 @@ impl KnownPlanner {
     /// from `start` to `goal` at `speed`, given the true shapes and velocities at
     /// time 0 (a reference, not a proven optimum).
     pub fn moving(world: &World, clearance: f64, vehicle: &Vehicle, (start, goal): (Pose, Pose)) -> KnownPlanner {
-        let kinematics = crate::predict::Kinematics { speed: vehicle.speed, turn_radius: vehicle.turn_radius };
-        let path = crate::predict::clairvoyant_plan(world, (start, goal), kinematics, clearance);
+        let path = crate::predict::clairvoyant_plan(world, (start, goal), *vehicle, clearance);
         KnownPlanner { map: KnownMap::Moving(path), turn_radius: vehicle.turn_radius, found: true }
     }
 
@@ -280,10 +295,7 @@ pub struct DirectPlanner {
 
 impl Planner for DirectPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
-        match DubinsPath::shortest(start, goal, self.turn_radius) {
-            Ok(d) => Begin::Follow(d.to_path()),
-            Err(_) => Begin::NoPath,
-        }
+        Begin::dubins(start, goal, self.turn_radius)
     }
 
     fn senses(&self) -> bool {
@@ -302,10 +314,7 @@ impl Planner for DirectPlanner {
 impl Planner for OnlinePlanner {
     /// The Dubins shortest path: it knows no obstacle yet.
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
-        match DubinsPath::shortest(start, goal, self.turn_radius()) {
-            Ok(p) => Begin::Follow(p.to_path()),
-            Err(_) => Begin::NoPath,
-        }
+        Begin::dubins(start, goal, self.turn_radius())
     }
 
     fn tick(&mut self, o: &Observation<'_>) -> Decision {

@@ -25,6 +25,7 @@
 use geometry::{Circle, DVec2, Path, Pose};
 use sensor::{Motion, Obstacle, swept_distance};
 
+use crate::flight::Vehicle;
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 
 /// Passing-time iterations per search.
@@ -43,15 +44,6 @@ pub struct MovingCircle {
     pub circle: Circle,
     /// m/s.
     pub velocity: DVec2,
-}
-
-/// The vehicle a predictive plan is for, and how hard the search tries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Kinematics {
-    /// `v`, m/s.
-    pub speed: f64,
-    /// `r`, metres.
-    pub turn_radius: f64,
 }
 
 /// How many passing-time iterations and widenings a search may spend.
@@ -116,7 +108,7 @@ fn passing_time(path: &Path, speed: f64, m: &MovingCircle) -> f64 {
 pub fn plan_moving(
     graph: &mut TangentGraph,
     (pose, goal): (Pose, Pose),
-    (vehicle, effort): (Kinematics, Effort),
+    (vehicle, effort): (Vehicle, Effort),
     statics: &[Circle],
     movers: &[MovingCircle],
     clearance: f64,
@@ -181,7 +173,7 @@ pub fn plan_moving(
 pub fn clairvoyant_plan(
     world: &sensor::World,
     (start, goal): (Pose, Pose),
-    vehicle: Kinematics,
+    vehicle: Vehicle,
     clearance: f64,
 ) -> Option<Path> {
     let statics: Vec<Circle> = crate::tangent_graph::avoidance_circles(

@@ -19,7 +19,7 @@ use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_c
 
 use crate::clear_run::curvature_grid;
 use crate::describe::{self, Description, Key, Needs, SENSING_KEYS};
-use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
+use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 use crate::velocity::{RateModel, RateSums};
 
@@ -75,10 +75,7 @@ impl VoConfig {
         check_positive(ConfigField::Horizon, self.horizon)?;
         check_non_negative(ConfigField::Remember, self.remember)?;
         check_positive(ConfigField::Gap, self.gap)?;
-        if self.safe_distance > sensor_range {
-            return Err(ConfigError::SafeDistanceAboveRange { safe_distance: self.safe_distance, sensor_range });
-        }
-        Ok(())
+        check_safe_distance(self.safe_distance, sensor_range)
     }
 }
 
@@ -206,13 +203,11 @@ impl VoPlanner {
 impl Planner for VoPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
         self.goal = goal;
-        match self.dubins(start) {
-            Some(path) => {
-                self.following = Some((path.clone(), 0.0));
-                Begin::Follow(path)
-            }
-            None => Begin::NoPath,
+        let begin = Begin::dubins(start, goal, self.turn_radius);
+        if let Begin::Follow(path) = &begin {
+            self.following = Some((path.clone(), 0.0));
         }
+        begin
     }
 
     fn tick(&mut self, o: &Observation<'_>) -> Decision {

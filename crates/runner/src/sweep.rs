@@ -4,9 +4,7 @@
 use std::io::Write;
 
 use geometry::{Path, Pose, Segment};
-use planner::{
-    Flight, FlightConfig, FlightLog, Outcome, Planner, TangentGraph, Timing, avoidance_circles, fly_observed,
-};
+use planner::{Flight, FlightConfig, FlightLog, Outcome, Planner, Timing, fly_observed};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -73,14 +71,7 @@ pub struct Episode {
 /// When obstacles move, the clairvoyant plan (`planner::predict::clairvoyant_plan`:
 /// the true shapes and velocities at time 0; not a proven optimum).
 pub fn known_path(world: &World, start: Pose, goal: Pose, cell: &Cell) -> Option<Path> {
-    if !world.is_static() {
-        let vehicle = planner::predict::Kinematics { speed: cell.vehicle.speed, turn_radius: cell.vehicle.turn_radius };
-        return planner::predict::clairvoyant_plan(world, (start, goal), vehicle, cell.reference_clearance());
-    }
-    let r = cell.vehicle.turn_radius;
-    let circles =
-        avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), cell.reference_clearance(), r);
-    TangentGraph::new().plan(start, goal, r, &circles).ok()
+    planner::reference_path(world, (start, goal), &cell.vehicle, cell.reference_clearance())
 }
 
 /// The mean distance from the flown path, sampled every 0.5 m, to `reference`.

@@ -6,7 +6,7 @@
 //! tangent-graph family does not have).
 
 use geometry::{Circle, DVec2, Pose, direction};
-use planner::predict::{Kinematics, MovingCircle, clairvoyant_plan, moving_clearance};
+use planner::predict::{MovingCircle, clairvoyant_plan, moving_clearance};
 use planner::{FlightConfig, Outcome, PlannerChoice, Vehicle, fly};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -57,7 +57,7 @@ fn the_clairvoyant_plan_clears_crossing_encounters() {
             continue;
         }
         direct_collisions += 1;
-        let kinematics = Kinematics { speed: 2.0, turn_radius: 5.0 };
+        let kinematics = Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 };
         // Obstacles that move against or across the flight, and those that move with it
         // (from behind: the tangent-graph family has no loop to let them pass).
         let oncoming = velocity.x <= 0.0;
