@@ -8,7 +8,7 @@
 //! ([`crate::predict`]), and a velocity that moves by more than [`VELOCITY_REPLAN`]
 //! from the one planned with is planned again.
 
-use geometry::{Circle, DVec2, Pose, Turn};
+use geometry::{Circle, DVec2, Path, Pose, Turn};
 
 use crate::describe::{self, Description, Key, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
@@ -561,71 +561,9 @@ impl OnlinePlanner {
     }
 
     fn replan(&mut self, now: f64, pose: Pose, last_turn: Option<Turn>, why: Plan) -> Decision {
-        // A retry re-makes the estimate of the same track and k for the new pose; if a
-        // new track has started but made no estimate yet, the estimate being turned
-        // away from stays as it is.
-        let predicting = self.config.prediction == Prediction::ConstantVelocity;
-        let (e, track) = match self.current {
-            Some(current) if why == Plan::Retry && self.track.estimates == 0 => {
-                // The estimate being turned away from, moved to where it is now.
-                let (mut e, t) = current;
-                if predicting {
-                    e.circle.center += self.velocity * (now - self.planned_at);
-                }
-                (e, t)
-            }
-            _ if predicting => {
-                let (e, u) = self.predicted_estimate(now, pose);
-                self.velocity = u;
-                (e, self.track.id)
-            }
-            _ => (self.make_estimate(pose), self.track.id),
-        };
+        let (e, track) = self.replan_estimate(now, pose, why);
         self.current = Some((e, track));
-        self.avoid.clear();
-        self.planned.clear();
-        self.planned_velocity.clear();
-        self.planned_at = now;
-        let mut inside = false;
-        let estimates = std::iter::once(&e).chain(match self.config.memory {
-            Memory::All => self.remembered.as_slice(),
-            Memory::Current => &[],
-        });
-        for est in estimates {
-            match self.avoidance(est, pose.position) {
-                Some(c) => {
-                    self.avoid.push(c);
-                    self.planned.push(c);
-                }
-                None => {
-                    inside = true;
-                    self.planned.push(Circle::new(est.circle.center, est.circle.radius + self.config.clearance));
-                }
-            }
-        }
-        let moving = predicting && self.velocity != DVec2::ZERO;
-        let plan = if inside {
-            None
-        } else if moving {
-            // The current estimate moves (it is `avoid[0]` and `planned[0]`); the
-            // remembered ones stay.
-            self.planned_velocity.push(self.velocity);
-            let mover = MovingCircle { circle: e.circle, velocity: self.velocity };
-            // Predictive plans keep a clearance, not the body radius: none is needed here.
-            let kinematics = Vehicle { speed: self.speed, turn_radius: self.turn_radius, body_radius: 0.0 };
-            let effort = if why == Plan::New { Effort::FULL } else { Effort::RETRY };
-            plan_moving(
-                &mut self.graph,
-                (pose, self.goal),
-                (kinematics, effort),
-                &self.avoid[1..],
-                &[mover],
-                self.config.clearance,
-                &mut self.scratch,
-            )
-        } else {
-            self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok()
-        };
+        let plan = self.plan_around(&e, now, pose, why);
         if why == Plan::New {
             if plan.is_none() {
                 self.infeasible += 1;
@@ -654,6 +592,80 @@ impl OnlinePlanner {
                 self.turning = Some(side);
                 Decision::Turn(side)
             }
+        }
+    }
+
+    /// The estimate a replan plans around, and its track. A retry re-makes the
+    /// estimate of the same track and k for the new pose; if a new track has started
+    /// but made no estimate yet, the estimate being turned away from stays as it is.
+    fn replan_estimate(&mut self, now: f64, pose: Pose, why: Plan) -> (Estimate, u32) {
+        let predicting = self.config.prediction == Prediction::ConstantVelocity;
+        match self.current {
+            Some(current) if why == Plan::Retry && self.track.estimates == 0 => {
+                // The estimate being turned away from, moved to where it is now.
+                let (mut e, t) = current;
+                if predicting {
+                    e.circle.center += self.velocity * (now - self.planned_at);
+                }
+                (e, t)
+            }
+            _ if predicting => {
+                let (e, u) = self.predicted_estimate(now, pose);
+                self.velocity = u;
+                (e, self.track.id)
+            }
+            _ => (self.make_estimate(pose), self.track.id),
+        }
+    }
+
+    /// The plan from `pose` around `e` (and, with `memory = "all"`, the remembered
+    /// estimates), each as its avoidance circle; `None` if the vehicle is inside one
+    /// or no path exists. Among predicted motion, the current estimate moves.
+    fn plan_around(&mut self, e: &Estimate, now: f64, pose: Pose, why: Plan) -> Option<Path> {
+        let predicting = self.config.prediction == Prediction::ConstantVelocity;
+        self.avoid.clear();
+        self.planned.clear();
+        self.planned_velocity.clear();
+        self.planned_at = now;
+        let mut inside = false;
+        let estimates = std::iter::once(e).chain(match self.config.memory {
+            Memory::All => self.remembered.as_slice(),
+            Memory::Current => &[],
+        });
+        for est in estimates {
+            match self.avoidance(est, pose.position) {
+                Some(c) => {
+                    self.avoid.push(c);
+                    self.planned.push(c);
+                }
+                None => {
+                    inside = true;
+                    self.planned.push(Circle::new(est.circle.center, est.circle.radius + self.config.clearance));
+                }
+            }
+        }
+        let moving = predicting && self.velocity != DVec2::ZERO;
+        if inside {
+            None
+        } else if moving {
+            // The current estimate moves (it is `avoid[0]` and `planned[0]`); the
+            // remembered ones stay.
+            self.planned_velocity.push(self.velocity);
+            let mover = MovingCircle { circle: e.circle, velocity: self.velocity };
+            // Predictive plans keep a clearance, not the body radius: none is needed here.
+            let kinematics = Vehicle { speed: self.speed, turn_radius: self.turn_radius, body_radius: 0.0 };
+            let effort = if why == Plan::New { Effort::FULL } else { Effort::RETRY };
+            plan_moving(
+                &mut self.graph,
+                (pose, self.goal),
+                (kinematics, effort),
+                &self.avoid[1..],
+                &[mover],
+                self.config.clearance,
+                &mut self.scratch,
+            )
+        } else {
+            self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok()
         }
     }
 }

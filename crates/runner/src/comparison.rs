@@ -58,52 +58,11 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     let read = |name: &str| csv::Reader::from_path(dir.join(name)).with_context(|| format!("cannot read {name}"));
     let records: Vec<EpisodeRecord> = read("episodes.csv")?.deserialize().collect::<Result<_, _>>()?;
     let timing: Vec<TimingRecord> = read("timing.csv")?.deserialize().collect::<Result<_, _>>()?;
-    // The shortest successful reference of each (cell, seed).
-    let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
-    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
-    {
-        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
-        *e = e.min(r.flown_length.0);
-    }
     let names = experiment.planner_names();
-    let order = |p: &str| names.iter().position(|n| n == p).unwrap_or(usize::MAX);
-    // Keyed by (cell, planner order); cell None is the pooled row.
-    let mut rows: BTreeMap<(Option<usize>, usize), Row> = BTreeMap::new();
-    for (r, t) in records.iter().zip(&timing) {
-        for cell in [Some(r.cell), None] {
-            let row = rows.entry((cell, order(&r.planner))).or_default();
-            row.count += 1;
-            row.outcomes[outcome_index(r.outcome)] += 1;
-            row.replans += u64::from(r.replans);
-            row.compute_us += t.compute_us;
-            row.plans += u64::from(r.replans) + 1;
-            row.max_replan_us = row.max_replan_us.max(t.max_replan_us);
-            if let (Outcome::Success, Some(reference)) = (r.outcome, best.get(&(r.cell, r.seed))) {
-                row.ratios.push(r.flown_length.0 / reference);
-            }
-        }
-    }
+    let rows = accumulate(experiment, &names, &records, &timing);
     let mut table = csv::Writer::from_writer(Vec::new());
     let mut times = csv::Writer::from_writer(Vec::new());
-    table.write_record([
-        "cell",
-        "parameters",
-        "planner",
-        "count",
-        "success",
-        "success_lo",
-        "success_hi",
-        "collision",
-        "collision_lo",
-        "collision_hi",
-        "timeout",
-        "timeout_lo",
-        "timeout_hi",
-        "ratio_median",
-        "ratio_p90",
-        "ratios",
-        "mean_replans",
-    ])?;
+    table.write_record(HEADER)?;
     times.write_record(["cell", "planner", "mean_us_per_plan", "max_replan_us"])?;
     let mut distributions: Vec<(String, Vec<f64>)> = Vec::new();
     for ((cell, p), mut row) in rows {
@@ -138,6 +97,63 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     };
     crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions, 2.0)?;
     crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)
+}
+
+/// `comparison.csv`'s columns.
+const HEADER: [&str; 17] = [
+    "cell",
+    "parameters",
+    "planner",
+    "count",
+    "success",
+    "success_lo",
+    "success_hi",
+    "collision",
+    "collision_lo",
+    "collision_hi",
+    "timeout",
+    "timeout_lo",
+    "timeout_hi",
+    "ratio_median",
+    "ratio_p90",
+    "ratios",
+    "mean_replans",
+];
+
+/// Each (cell, planner)'s row, and each planner's pooled one (cell `None`), keyed by
+/// the planner's place in the file: outcomes, replans, planner time, and each
+/// successful flight's length over the shortest successful reference on its field.
+fn accumulate(
+    experiment: &Experiment,
+    names: &[String],
+    records: &[EpisodeRecord],
+    timing: &[TimingRecord],
+) -> BTreeMap<(Option<usize>, usize), Row> {
+    // The shortest successful reference of each (cell, seed).
+    let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
+    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
+    {
+        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
+        *e = e.min(r.flown_length.0);
+    }
+    let order = |p: &str| names.iter().position(|n| n == p).unwrap_or(usize::MAX);
+    // Keyed by (cell, planner order); cell None is the pooled row.
+    let mut rows: BTreeMap<(Option<usize>, usize), Row> = BTreeMap::new();
+    for (r, t) in records.iter().zip(timing) {
+        for cell in [Some(r.cell), None] {
+            let row = rows.entry((cell, order(&r.planner))).or_default();
+            row.count += 1;
+            row.outcomes[outcome_index(r.outcome)] += 1;
+            row.replans += u64::from(r.replans);
+            row.compute_us += t.compute_us;
+            row.plans += u64::from(r.replans) + 1;
+            row.max_replan_us = row.max_replan_us.max(t.max_replan_us);
+            if let (Outcome::Success, Some(reference)) = (r.outcome, best.get(&(r.cell, r.seed))) {
+                row.ratios.push(r.flown_length.0 / reference);
+            }
+        }
+    }
+    rows
 }
 
 #[cfg(test)]
