@@ -6,8 +6,13 @@
 //! - [`OnlinePlanner`]: the paper's dynamic algorithm with its obstacle track,
 //!   association window, growing estimates, optional circle fits and memory.
 //! - [`Planner`]: the one interface the flight loop drives every planner through
-//!   (begin, then per tick an [`Observation`] in and a [`Decision`] out); the built-in
-//!   planners ([`OnlinePlanner`], [`KnownPlanner`]) are chosen by [`PlannerChoice`].
+//!   (begin, then per tick an [`Observation`] in and a [`Decision`] out, and the
+//!   [`PlanEvent`]s it reports); the built-in planners ([`OnlinePlanner`],
+//!   [`KnownPlanner`], [`BugPlanner`], [`GridPlanner`], [`VoPlanner`],
+//!   [`DirectPlanner`]) are chosen by [`PlannerChoice`], a kind from outside the crate
+//!   by [`PlannerChoice::Custom`] ([`describe::Kind`]).
+//! - [`describe`]: what each kind says of itself (name, keys, needs), so that a runner
+//!   checks configurations without a special case per planner.
 //! - [`Flight`] and [`fly`]: one episode, flown exactly along the planned path by
 //!   arc length, with exact swept collision checks, to a [`FlightLog`]. The flight loop
 //!   names no planner.
