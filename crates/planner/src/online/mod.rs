@@ -6,19 +6,22 @@
 //! hits fit tick by tick; static when they fit no one moving obstacle:
 //! [`crate::velocity`]), the replan avoids the estimate where the path will pass it
 //! ([`crate::predict`]), and a velocity that moves by more than [`VELOCITY_REPLAN`]
-//! from the one planned with is planned again.
+//! from the one planned with is planned again. That machinery lives in
+//! `predictive.rs`; without prediction it is idle and this file is the algorithm.
 
 use geometry::{Circle, DVec2, Path, Pose, Turn};
 
 use crate::describe::{self, Description, Key, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
 use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
-use crate::flight::Vehicle;
 use crate::interface::{Decision, EventNote, PlanEvent};
 use crate::names::Named;
-use crate::predict::{Effort, MovingCircle, plan_moving};
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
-use crate::velocity::{CentreSums, RateModel, RateWindow, TickFit, track_velocity};
+use crate::velocity::{CentreSums, RateWindow};
+
+mod predictive;
+
+use predictive::Predictive;
 
 /// `R1`.
 const R1: Key = Key { name: "r1", unit: "m", what: "the first estimate's radius (fixed: every estimate's)" };
@@ -245,25 +248,8 @@ pub struct OnlinePlanner {
     events: Vec<PlanEvent>,
     /// The estimate of each of `events`, whole (the events carry its circle).
     event_estimates: Vec<Estimate>,
-    /// With prediction: the velocity of each circle of `planned` and when it was
-    /// planned (a detection is inside a moving circle where it is now).
-    planned_velocity: Vec<DVec2>,
-    planned_at: f64,
-    /// With prediction: the current estimate's velocity.
-    velocity: DVec2,
-    /// Scratch for the predictive search.
-    scratch: Vec<Circle>,
-    /// Scratch for the predicted estimate's points.
-    moved: TrackPoints,
-    /// The vehicle's speed, m/s (the predictive search times the passes by it).
-    speed: f64,
-    /// What the range-rate least squares assumes.
-    rates: RateModel,
-    /// The sensor's range noise (standard deviation), m: the tolerance of a tick's
-    /// circle fit.
-    range_noise: f64,
-    /// With prediction: the circle this tick's hits of the track fit.
-    tick_fit: TickFit,
+    /// What `prediction = "constant_velocity"` adds ([`predictive`]); idle without it.
+    predictive: Predictive,
 }
 
 impl OnlinePlanner {
@@ -287,15 +273,7 @@ impl OnlinePlanner {
             detections: 0,
             events: Vec::new(),
             event_estimates: Vec::new(),
-            planned_velocity: Vec::new(),
-            planned_at: 0.0,
-            velocity: DVec2::ZERO,
-            scratch: Vec::new(),
-            moved: TrackPoints::new(),
-            speed: 1.0,
-            rates: RateModel::default(),
-            range_noise: 0.0,
-            tick_fit: TickFit::default(),
+            predictive: Predictive::default(),
         }
     }
 
@@ -304,8 +282,8 @@ impl OnlinePlanner {
     /// choice sets it; 1 m/s until set).
     #[must_use]
     pub fn with_speed(mut self, speed: f64) -> OnlinePlanner {
-        self.speed = speed;
-        self.rates.prior_speed = speed;
+        self.predictive.speed = speed;
+        self.predictive.rates.prior_speed = speed;
         self
     }
 
@@ -316,15 +294,15 @@ impl OnlinePlanner {
     /// velocity by more than three times it make a track static; both 0 until set).
     #[must_use]
     pub fn with_noise(mut self, range_noise: f64, rate_noise: f64) -> OnlinePlanner {
-        self.range_noise = range_noise;
-        self.rates.noise = rate_noise;
+        self.predictive.range_noise = range_noise;
+        self.predictive.rates.noise = rate_noise;
         self
     }
 
     /// The velocity estimate of the current estimate's obstacle (zero without
     /// prediction), m/s.
     pub fn velocity(&self) -> DVec2 {
-        self.velocity
+        self.predictive.velocity
     }
 
     /// The minimum turning radius it plans for, metres.
@@ -407,16 +385,14 @@ impl OnlinePlanner {
     ) -> Decision {
         let mut outside = false;
         let safe = self.config.safe_distance;
-        self.tick_fit.clear();
+        self.predictive.tick_fit.clear();
         let detections = self.detections;
         for (p, _, rate) in hits.into_iter().filter(|(_, d, _)| *d <= safe) {
             self.detections += 1;
             self.associate(now, p, rate);
             outside |= !self.avoided(p, now);
         }
-        if self.config.prediction == Prediction::ConstantVelocity && self.tick_fit.is_enough() {
-            self.track.centres.add(now, self.tick_fit.circle(self.config.estimator.r_max, self.range_noise));
-        }
+        self.fit_tick_centre(now);
         if outside {
             self.track.estimates += 1;
             self.replans += 1;
@@ -438,7 +414,7 @@ impl OnlinePlanner {
         let gated = self.config.track_gate.is_some_and(|g| self.track.points.iter().all(|q| q.distance(p) > g));
         if !active || gated {
             // A moving estimate is not remembered: where it was is no obstacle.
-            let still = self.velocity == DVec2::ZERO;
+            let still = self.predictive.velocity == DVec2::ZERO;
             if let (Memory::All, Some((e, _)), true) = (self.config.memory, self.current, still)
                 && !self.remembered.contains(&e)
             {
@@ -449,7 +425,7 @@ impl OnlinePlanner {
             self.track.times.clear();
             self.track.rates.clear();
             self.track.centres = CentreSums::default();
-            self.tick_fit.clear();
+            self.predictive.tick_fit.clear();
             self.track.estimates = 0;
             self.track.id = self.tracks_started;
             self.tracks_started += 1;
@@ -457,29 +433,7 @@ impl OnlinePlanner {
         self.track.points.push(p);
         self.track.shape.push(p);
         self.track.last_detection = now;
-        if self.config.prediction == Prediction::ConstantVelocity {
-            self.track.times.push(now);
-            self.tick_fit.push(p);
-            if let Some((d, rr)) = rate {
-                self.track.rates.add(now, d, rr);
-            }
-        }
-    }
-
-    /// With prediction: whether the current track's velocity has moved by more than
-    /// [`VELOCITY_REPLAN`] from the one its estimate was planned with (the same
-    /// estimate `k` is then planned again where the new velocity takes it).
-    fn velocity_moved(&self) -> bool {
-        self.config.prediction == Prediction::ConstantVelocity
-            && self.current.is_some_and(|(_, track)| track == self.track.id)
-            && self.track.estimates > 0
-            && self.track_velocity().distance(self.velocity) > VELOCITY_REPLAN
-    }
-
-    /// The track's velocity ([`track_velocity`]): from its range rates, else from its
-    /// fitted centres; zero when they do not fit one moving obstacle.
-    fn track_velocity(&self) -> DVec2 {
-        track_velocity(&self.track.rates.sums(), &self.rates, &self.track.centres)
+        self.observe_motion(now, p, rate);
     }
 
     /// Whether `p` is inside the avoidance circle of the current estimate or, with
@@ -489,7 +443,8 @@ impl OnlinePlanner {
     /// inside the full inflation then (the path only keeps out of the shrunk one), the
     /// full one if the vehicle was inside the estimate and no plan existed.
     fn avoided(&self, p: DVec2, now: f64) -> bool {
-        let moved = |i: usize| self.planned_velocity.get(i).map_or(DVec2::ZERO, |u| *u * (now - self.planned_at));
+        let pr = &self.predictive;
+        let moved = |i: usize| pr.planned_velocity.get(i).map_or(DVec2::ZERO, |u| *u * (now - pr.planned_at));
         self.planned.iter().enumerate().any(|(i, c)| (c.center + moved(i)).distance(p) <= c.radius)
     }
 
@@ -503,23 +458,6 @@ impl OnlinePlanner {
         let sighting = Sighting { points, k: self.track.estimates, position: pose.position, heading: pose.direction() };
         let e = estimate(&c.estimator, &sighting, self.turn_radius, c.clearance);
         self.goal_guard(e, &sighting)
-    }
-
-    /// With prediction: the velocity of the track and its estimate from its last
-    /// [`PREDICTION_WINDOW`] points moved to where they are `now` at that velocity.
-    fn predicted_estimate(&mut self, now: f64, pose: Pose) -> (Estimate, DVec2) {
-        let u = self.track_velocity();
-        if u == DVec2::ZERO {
-            return (self.make_estimate(pose), u);
-        }
-        let mut moved = std::mem::take(&mut self.moved);
-        let n = self.track.points.len();
-        let from = n.saturating_sub(PREDICTION_WINDOW);
-        let points = self.track.points[from..].iter().zip(&self.track.times[from..]);
-        moved.assign(points.map(|(p, t)| *p + u * (now - t)));
-        let e = self.estimate_from(&moved, pose);
-        self.moved = moved;
-        (e, u)
     }
 
     /// If both goal turning circles overlap the avoidance circle, pull the radius back
@@ -605,13 +543,13 @@ impl OnlinePlanner {
                 // The estimate being turned away from, moved to where it is now.
                 let (mut e, t) = current;
                 if predicting {
-                    e.circle.center += self.velocity * (now - self.planned_at);
+                    e.circle.center += self.predictive.velocity * (now - self.predictive.planned_at);
                 }
                 (e, t)
             }
             _ if predicting => {
                 let (e, u) = self.predicted_estimate(now, pose);
-                self.velocity = u;
+                self.predictive.velocity = u;
                 (e, self.track.id)
             }
             _ => (self.make_estimate(pose), self.track.id),
@@ -625,8 +563,8 @@ impl OnlinePlanner {
         let predicting = self.config.prediction == Prediction::ConstantVelocity;
         self.avoid.clear();
         self.planned.clear();
-        self.planned_velocity.clear();
-        self.planned_at = now;
+        self.predictive.planned_velocity.clear();
+        self.predictive.planned_at = now;
         let mut inside = false;
         let estimates = std::iter::once(e).chain(match self.config.memory {
             Memory::All => self.remembered.as_slice(),
@@ -644,26 +582,11 @@ impl OnlinePlanner {
                 }
             }
         }
-        let moving = predicting && self.velocity != DVec2::ZERO;
+        let moving = predicting && self.predictive.velocity != DVec2::ZERO;
         if inside {
             None
         } else if moving {
-            // The current estimate moves (it is `avoid[0]` and `planned[0]`); the
-            // remembered ones stay.
-            self.planned_velocity.push(self.velocity);
-            let mover = MovingCircle { circle: e.circle, velocity: self.velocity };
-            // Predictive plans keep a clearance, not the body radius: none is needed here.
-            let kinematics = Vehicle { speed: self.speed, turn_radius: self.turn_radius, body_radius: 0.0 };
-            let effort = if why == Plan::New { Effort::FULL } else { Effort::RETRY };
-            plan_moving(
-                &mut self.graph,
-                (pose, self.goal),
-                (kinematics, effort),
-                &self.avoid[1..],
-                &[mover],
-                self.config.clearance,
-                &mut self.scratch,
-            )
+            self.plan_moving_estimate(e, pose, why)
         } else {
             self.graph.plan(pose, self.goal, self.turn_radius, &self.avoid).ok()
         }
