@@ -67,15 +67,11 @@ impl PlannerChoice {
         }
     }
 
-    /// The planner for one episode in `world` from `start` to `goal`, for `vehicle`
-    /// reading `sensor`. The choice must have been validated.
-    pub fn build<'w>(
-        &self,
-        world: &'w World,
-        vehicle: &Vehicle,
-        sensor: &SensorConfig,
-        (start, goal): (Pose, Pose),
-    ) -> Box<dyn Planner + 'w> {
+    /// The planner for one episode of `problem` (world, vehicle, sensor, start and
+    /// goal: the one context every kind is built from). The choice must have been
+    /// validated.
+    pub fn build<'w>(&self, problem: &describe::Problem<'w>) -> Box<dyn Planner + 'w> {
+        let describe::Problem { world, ref vehicle, ref sensor, start, goal } = *problem;
         let r = vehicle.turn_radius;
         match self.clone() {
             PlannerChoice::Online(c) => Box::new(
@@ -94,9 +90,7 @@ impl PlannerChoice {
             PlannerChoice::Vo(c) => {
                 Box::new(crate::VoPlanner::new(c, r, vehicle.speed).with_rate_noise(sensor.range_rate_noise))
             }
-            PlannerChoice::Custom(c) => {
-                c.build(&describe::Problem { world, vehicle: *vehicle, sensor: *sensor, start, goal })
-            }
+            PlannerChoice::Custom(c) => c.build(problem),
         }
     }
 }
@@ -180,7 +174,8 @@ impl<'w> Flight<'w, Box<dyn Planner + 'w>> {
     /// [`ConfigError`] for an invalid config or pose.
     pub fn new(world: &'w World, start: Pose, goal: Pose, config: FlightConfig) -> Result<Self, ConfigError> {
         config.validate()?;
-        let planner = config.planner.build(world, &config.vehicle, &config.sensor, (start, goal));
+        let problem = describe::Problem { world, vehicle: config.vehicle, sensor: config.sensor, start, goal };
+        let planner = config.planner.build(&problem);
         Flight::with_planner(world, start, goal, config.setup(), planner)
     }
 }

@@ -125,17 +125,7 @@ pub fn write_trace(file: &FsPath, r: &Replay) -> anyhow::Result<()> {
         w.serialize(TraceRow::of(t))?;
     }
     // The end pose: a tick with nothing sensed or decided.
-    let end = Tick {
-        time: r.episode.log.metrics.flight_time,
-        pose: r.episode.log.end,
-        hit_distance: None,
-        detections: 0,
-        track: None,
-        replan: false,
-        estimate: None,
-        avoidance_radius: None,
-        decision: None,
-    };
+    let end = Tick::at(r.episode.log.metrics.flight_time, r.episode.log.end);
     w.serialize(TraceRow::of(&end))?;
     crate::output::write(file, &w.into_inner().context("trace buffer")?)
 }

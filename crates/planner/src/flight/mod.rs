@@ -236,6 +236,23 @@ pub struct Tick {
     pub decision: Option<TickDecision>,
 }
 
+impl Tick {
+    /// A tick at `time` and `pose` that sensed and decided nothing.
+    pub fn at(time: f64, pose: Pose) -> Tick {
+        Tick {
+            time,
+            pose,
+            hit_distance: None,
+            detections: 0,
+            track: None,
+            replan: false,
+            estimate: None,
+            avoidance_radius: None,
+            decision: None,
+        }
+    }
+}
+
 /// A path the planner handed the flight loop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannedPath {
@@ -398,17 +415,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             last_turn: None,
             plans,
             timing,
-            tick: Tick {
-                time: 0.0,
-                pose: start,
-                hit_distance: None,
-                detections: 0,
-                track: None,
-                replan: false,
-                estimate: None,
-                avoidance_radius: None,
-                decision: None,
-            },
+            tick: Tick::at(0.0, start),
             done,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
             deferred: Deferred::default(),
