@@ -16,11 +16,11 @@ use crate::interface::Planner;
 /// being flown.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Deferred {
-    clear: Option<(usize, f64)>,
-    crowded: Option<(usize, f64)>,
+    pub(super) clear: Option<(usize, f64)>,
+    pub(super) crowded: Option<(usize, f64)>,
     /// (segment index, the segment, metres along it from, to, the time the vehicle
     /// was at `from`).
-    pending: Option<(usize, Segment, f64, f64, f64)>,
+    pub(super) pending: Option<(usize, Segment, f64, f64, f64)>,
     /// The forward ray cast once down the line segment being flown.
     ray: Option<LineRay>,
     /// Among moving obstacles, the window of the line (segment index, heading bits,
@@ -57,44 +57,28 @@ struct LineRay {
 const REACH_MARGIN: f64 = 1e-6;
 
 impl Deferred {
-    /// The stretch `t0..t1` of segment `i` of the path, flown from `time` at `speed`
-    /// (`step` metres a tick): checked in windows of [`WINDOW_TICKS`] ticks, each
-    /// queried once whole for a contact (`contact` metres). In a clear window the
-    /// stretch joins the pending one, measured into `min_clearance` when the vehicle
-    /// leaves it, and this returns true; in a crowded one it returns false and the
-    /// caller checks the stretch itself.
-    pub(super) fn defer(
+    /// A [`WINDOW_TICKS`]-tick window of segment `i` from `t0` (the vehicle there at
+    /// `time`, flying `step` metres a tick at `speed`), queried once whole for a
+    /// contact (`contact` metres) and recorded as clear or crowded: in a clear one the
+    /// ticks' stretches are measured together when the vehicle leaves it, in a crowded
+    /// one each tick is checked.
+    pub(super) fn check_window(
         &mut self,
         world: &World,
-        min_clearance: &mut f64,
-        (i, segment): (usize, Segment),
-        (t0, t1, time): (f64, f64, f64),
+        (i, segment): (usize, &Segment),
+        (t0, time): (f64, f64),
         (speed, step, contact): (f64, f64, f64),
-    ) -> bool {
-        let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
-        if !inside(self.clear) && !inside(self.crowded) {
-            let until = (t0 + WINDOW_TICKS * step).min(segment.length());
-            let window = segment.slice(t0, until);
-            // Only a contact matters here; the moving check never reads above the
-            // true distance, so a clear window is.
-            let nearest = world.swept_clearance(&window, time, speed, contact);
-            if nearest.map_or(f64::INFINITY, |(_, c)| c) >= contact {
-                self.clear = Some((i, until));
-            } else {
-                self.crowded = Some((i, until));
-            }
+    ) {
+        let until = (t0 + WINDOW_TICKS * step).min(segment.length());
+        let window = segment.slice(t0, until);
+        // Only a contact matters here; the moving check never reads above the true
+        // distance, so a clear window is.
+        let nearest = world.swept_clearance(&window, time, speed, contact);
+        if nearest.map_or(f64::INFINITY, |(_, c)| c) >= contact {
+            self.clear = Some((i, until));
+        } else {
+            self.crowded = Some((i, until));
         }
-        if !inside(self.clear) {
-            return false;
-        }
-        match &mut self.pending {
-            Some((j, _, _, to, _)) if *j == i => *to = t1,
-            _ => {
-                self.flush(world, speed, min_clearance);
-                self.pending = Some((i, segment, t0, t1, time));
-            }
-        }
-        true
     }
 
     /// Measures the pending stretch, flown at `speed`, into `min_clearance` (among

@@ -588,19 +588,24 @@ impl<'w, P: Planner> Flight<'w, P> {
                 for (i, t0, t1) in path.spans(*s, end) {
                     let segment = path.segments()[i];
                     turn = span_turn(&segment, t0, t1).or(turn);
-                    let time = now + before / speed;
-                    let clearance = &mut self.metrics.min_clearance;
-                    if events
-                        && self.deferred.defer(
-                            self.world,
-                            clearance,
-                            (i, segment),
-                            (t0, t1, time),
-                            (speed, step, contact),
-                        )
-                    {
-                        before += t1 - t0;
-                        continue;
+                    if events {
+                        let d = &mut self.deferred;
+                        let inside = |w: Option<(usize, f64)>| w.is_some_and(|(j, until)| j == i && t1 <= until);
+                        let time = now + before / speed;
+                        if !inside(d.clear) && !inside(d.crowded) {
+                            d.check_window(self.world, (i, &segment), (t0, time), (speed, step, contact));
+                        }
+                        if inside(d.clear) {
+                            match &mut d.pending {
+                                Some((j, _, _, to, _)) if *j == i => *to = t1,
+                                _ => {
+                                    d.flush(self.world, speed, &mut self.metrics.min_clearance);
+                                    d.pending = Some((i, segment, t0, t1, time));
+                                }
+                            }
+                            before += t1 - t0;
+                            continue;
+                        }
                     }
                     check(&segment.slice(t0, t1), before);
                     before += t1 - t0;
