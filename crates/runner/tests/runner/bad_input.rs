@@ -197,6 +197,12 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
         ),
         ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
         ("negative vo horizon", with("[[planners]]\nkind = \"vo\"\nhorizon = -1.0"), "planners[0].horizon", true),
+        (
+            "params on a built-in kind",
+            with("[[planners]]\nkind = \"online\"\n\n[planners.params]\nnear = 3.0"),
+            "planners[0].params`: params is only for a registered kind's own configuration",
+            true,
+        ),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ];
     cases.extend(foreign_key_cases());
