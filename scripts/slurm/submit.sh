@@ -33,7 +33,8 @@ OUT=$(cd "$OUT" && pwd)
 if [[ -z ${RUNNER_BIN:-} ]]; then
     echo "submit: building the release runner" >&2
     (cd "$ROOT" && cargo build --release --quiet -p runner)
-    RUNNER_BIN=$ROOT/target/release/runner
+    # Where cargo put it: `target/` unless CARGO_TARGET_DIR (or a config) says otherwise.
+    RUNNER_BIN=$("$ROOT/scripts/slurm/target-dir.sh")/release/runner
 fi
 cp "$RUNNER_BIN" "$OUT/bin/runner.tmp" && mv "$OUT/bin/runner.tmp" "$OUT/bin/runner"
 NAME=$(basename "$EXP")

@@ -66,7 +66,10 @@ same_outputs() {
 id_of() { grep "^$1=" | cut -d= -f2; }
 
 cargo build --release --quiet -p runner
-export RUNNER_BIN=$PWD/target/release/runner
+# submit.sh finds the runner it builds where cargo puts it, CARGO_TARGET_DIR included.
+[[ $(CARGO_TARGET_DIR=/scratch/elsewhere scripts/slurm/target-dir.sh) == /scratch/elsewhere ]] ||
+    fail "target-dir.sh does not follow CARGO_TARGET_DIR"
+export RUNNER_BIN=$(scripts/slurm/target-dir.sh)/release/runner
 "$RUNNER_BIN" "$EXP" --out "$WORK/single" --no-progress
 
 t0=$SECONDS
