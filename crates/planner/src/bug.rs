@@ -33,7 +33,7 @@
 use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
 use crate::clear_run::{clear_run, curvature_grid};
-use crate::describe::{Description, Key, Needs, SENSING_KEYS};
+use crate::describe::{Description, FIELD_OF_VIEW, Key, Needs, RAYS, SAFE_DISTANCE};
 use crate::error::{ConfigError, ConfigField, check_positive, check_safe_distance};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 
@@ -53,9 +53,9 @@ pub(crate) const DESCRIPTION: Description = Description {
     name: "bug",
     summary: "boundary following at a bounded turn rate, with a safety filter (needs a fan)",
     keys: &[
-        SENSING_KEYS[0],
-        SENSING_KEYS[1],
-        SENSING_KEYS[2],
+        SAFE_DISTANCE,
+        RAYS,
+        FIELD_OF_VIEW,
         Key { name: "standoff", unit: "m", what: "the distance held to the boundary" },
     ],
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },

@@ -18,7 +18,7 @@ pub(crate) fn clear_run(piece: &Segment, length: f64, step: f64, blocked: impl F
 /// `count` the middle one is exactly 0 (`2m / 2m` is exactly 1), where
 /// `-k_max + 2 k_max i / (count - 1)` gives 1.4e-17 for `k_max = 1/9`: an arc of radius
 /// 7e16 m instead of a line. (`bug` has always formed its curvatures this way, so its
-/// results are unchanged; `vo`'s candidates other than the middle one move by an ulp.)
+/// candidates are as they were; `vo`'s other than the middle one move by an ulp.)
 /// `count` must be at least 2.
 pub(crate) fn curvature_grid(k_max: f64, count: u32) -> impl Iterator<Item = f64> {
     let last = f64::from(count.max(2) - 1);
@@ -26,7 +26,7 @@ pub(crate) fn curvature_grid(k_max: f64, count: u32) -> impl Iterator<Item = f64
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp)] // exact cases: the grid's zero and symmetry
+#[allow(clippy::float_cmp)] // exact cases: the grid's zero and ends
 mod tests {
     use super::*;
 

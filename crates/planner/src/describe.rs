@@ -137,7 +137,8 @@ pub struct Key {
 /// What a planner kind needs of an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Needs {
-    /// It reads the sensor (else the flight loop does not cast for it).
+    /// It reads the sensor (what its [`Planner::senses`] answers; the flight loop asks
+    /// the planner, this says it to a runner before one is built).
     pub senses: bool,
     /// It is given the true map (a reference, not a sensing planner).
     pub knows_map: bool,
@@ -195,9 +196,6 @@ pub const CLEARANCE: Key = Key { name: "clearance", unit: "m", what: "inflation 
 pub const RESOLUTION: Key = Key { name: "resolution", unit: "m", what: "occupancy grid cell size" };
 /// A search's effort.
 pub const NODE_LIMIT: Key = Key { name: "node_limit", unit: "", what: "poses one hybrid A* search may expand" };
-
-/// The keys of a sensing planner's sensor: safe distance, rays, field of view.
-pub const SENSING_KEYS: [Key; 3] = [SAFE_DISTANCE, RAYS, FIELD_OF_VIEW];
 
 /// Every built-in kind, in the order `runner kinds` lists them.
 pub const DESCRIPTIONS: &[&Description] = &[

@@ -13,7 +13,7 @@ use geometry::{DVec2, Path, Pose, Segment, Turn, direction};
 use sensor::{SensorConfig, World};
 
 use crate::clear_run::clear_run;
-use crate::describe::{self, Description, Needs, SENSING_KEYS};
+use crate::describe::{self, Description, FIELD_OF_VIEW, Needs, RAYS, SAFE_DISTANCE};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
@@ -61,14 +61,7 @@ fn free_run(grid: &OccupancyGrid, pose: Pose, escape: Escape, turn_radius: f64, 
 pub(crate) const GRID: Description = Description {
     name: "grid",
     summary: "an occupancy grid from every ray, hybrid A* with Dubins shots, replanned when the path ahead is hit",
-    keys: &[
-        SENSING_KEYS[0],
-        SENSING_KEYS[1],
-        SENSING_KEYS[2],
-        describe::CLEARANCE,
-        describe::RESOLUTION,
-        describe::NODE_LIMIT,
-    ],
+    keys: &[SAFE_DISTANCE, RAYS, FIELD_OF_VIEW, describe::CLEARANCE, describe::RESOLUTION, describe::NODE_LIMIT],
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
 

@@ -73,22 +73,22 @@ impl PlannerChoice {
     pub fn build<'w>(&self, problem: &describe::Problem<'w>) -> Box<dyn Planner + 'w> {
         let describe::Problem { world, ref vehicle, ref sensor, start, goal } = *problem;
         let r = vehicle.turn_radius;
-        match self.clone() {
+        match self {
             PlannerChoice::Online(c) => Box::new(
-                OnlinePlanner::new(c, r, goal)
+                OnlinePlanner::new(*c, r, goal)
                     .with_speed(vehicle.speed)
                     .with_noise(sensor.noise_std, sensor.range_rate_noise),
             ),
             PlannerChoice::Known { clearance } if !world.is_static() => {
-                Box::new(KnownPlanner::moving(world, clearance, vehicle, (start, goal)))
+                Box::new(KnownPlanner::moving(world, *clearance, vehicle, (start, goal)))
             }
-            PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, clearance, r)),
-            PlannerChoice::Bug(c) => Box::new(BugPlanner::new(c, r, sensor)),
-            PlannerChoice::Grid(c) => Box::new(GridPlanner::new(c, *sensor, r)),
-            PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, c, r, start, goal)),
+            PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, *clearance, r)),
+            PlannerChoice::Bug(c) => Box::new(BugPlanner::new(*c, r, sensor)),
+            PlannerChoice::Grid(c) => Box::new(GridPlanner::new(*c, *sensor, r)),
+            PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, *c, r, start, goal)),
             PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
             PlannerChoice::Vo(c) => {
-                Box::new(crate::VoPlanner::new(c, r, vehicle.speed).with_rate_noise(sensor.range_rate_noise))
+                Box::new(crate::VoPlanner::new(*c, r, vehicle.speed).with_rate_noise(sensor.range_rate_noise))
             }
             PlannerChoice::Custom(c) => c.build(problem),
         }

@@ -18,7 +18,7 @@
 use geometry::{Circle, DVec2, DubinsPath, Path, Pose, direction, min_enclosing_circle, wrap_pi};
 
 use crate::clear_run::curvature_grid;
-use crate::describe::{self, Description, Key, Needs, SENSING_KEYS};
+use crate::describe::{self, Description, FIELD_OF_VIEW, Key, Needs, RAYS, SAFE_DISTANCE};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
 use crate::velocity::{RateModel, RateSums};
@@ -28,9 +28,9 @@ pub(crate) const DESCRIPTION: Description = Description {
     name: "vo",
     summary: "velocity obstacles: each tick, the curvature whose velocity leaves the collision cones",
     keys: &[
-        SENSING_KEYS[0],
-        SENSING_KEYS[1],
-        SENSING_KEYS[2],
+        SAFE_DISTANCE,
+        RAYS,
+        FIELD_OF_VIEW,
         describe::RANGE_RATE,
         describe::CLEARANCE,
         Key { name: "horizon", unit: "s", what: "the collision cones' time horizon" },

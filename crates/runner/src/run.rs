@@ -63,14 +63,12 @@ pub struct Finished {
     pub dir: PathBuf,
     /// Its episodes' totals (the resumed ones included).
     pub totals: Totals,
-    /// Its wall time, threads and shard.
+    /// Its wall time, threads, shard and the episodes kept from an interrupted run.
     pub run: RunInfo,
     /// The episode ids it covers.
     pub ids: Range<u64>,
     /// The figures written (none for a shard).
     pub figures: Vec<String>,
-    /// Episodes kept from an interrupted run.
-    pub resumed: u64,
 }
 
 /// A thread pool of `threads` workers (`None`: all cores).
@@ -177,7 +175,7 @@ pub fn run(experiment: &Experiment, options: &RunOptions<'_>) -> Result<Finished
             Vec::new()
         }
     };
-    Ok(Finished { dir, totals, run, ids, figures, resumed: done })
+    Ok(Finished { dir, totals, run, ids, figures })
 }
 
 /// Writes the summary, the manifest, `run.json`, the comparison and the figures into

@@ -38,6 +38,14 @@ pub enum SceneError {
     Sensor(#[from] SensorError),
 }
 
+/// Whether a vehicle of `body_radius` metres at `p` is clear of `o`: outside it, and,
+/// with a body, at least the contact distance (`body_radius + CONTACT_EPS`) away, so
+/// that no flight begins or ends in contact. The rule the loader checks the scene as
+/// written by and the jitter redraws its variants by.
+pub(crate) fn clear_of(o: &Obstacle, p: DVec2, body_radius: f64) -> bool {
+    !o.contains(p) && (body_radius == 0.0 || o.distance_to_point(p) >= body_radius + sensor::CONTACT_EPS)
+}
+
 /// SplitMix64 of a sequence of words: independent-looking seeds from structured ones.
 pub fn mix(words: &[u64]) -> u64 {
     let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -63,11 +71,7 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut motions: Vec<sensor::Motion> = Vec::new();
     let (s, g) = (experiment.start.position, experiment.goal.position);
-    // Outside, and at least the body radius away (no flight begins or ends in contact).
-    let contact = cell.vehicle.body_radius + sensor::CONTACT_EPS;
-    let clear = |o: &Obstacle, p: DVec2| {
-        !o.contains(p) && (cell.vehicle.body_radius == 0.0 || o.distance_to_point(p) >= contact)
-    };
+    let clear = |o: &Obstacle, p: DVec2| clear_of(o, p, cell.vehicle.body_radius);
     let place = |placed: &[Obstacle], obstacles: &mut Vec<Obstacle>, motions: &mut Vec<sensor::Motion>| {
         obstacles.clear();
         motions.clear();

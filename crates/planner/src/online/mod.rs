@@ -25,32 +25,34 @@ use predictive::Predictive;
 
 /// `R1`.
 const R1: Key = Key { name: "r1", unit: "m", what: "the first estimate's radius (fixed: every estimate's)" };
-/// The online planner's keys after the sensor's, fixed and growing alike.
-const TRACKING: [Key; 5] = [
-    Key { name: "fit", unit: "", what: "none, circumcircle or least_squares" },
-    Key { name: "memory", unit: "", what: "current or all: which estimates a replan avoids" },
-    Key { name: "track_timeout", unit: "s", what: "T: hits this far apart in time start a new track" },
-    describe::CLEARANCE,
-    Key { name: "track_gate", unit: "m", what: "hits this far from the track start a new one (off when absent)" },
-];
+/// The fit of the track's points.
+const FIT: Key = Key { name: "fit", unit: "", what: "none, circumcircle or least_squares" };
+/// Which estimates a replan avoids.
+const MEMORY: Key = Key { name: "memory", unit: "", what: "current or all: which estimates a replan avoids" };
+/// `T`.
+const TRACK_TIMEOUT: Key =
+    Key { name: "track_timeout", unit: "s", what: "T: hits this far apart in time start a new track" };
+/// The track gate.
+const TRACK_GATE: Key =
+    Key { name: "track_gate", unit: "m", what: "hits this far from the track start a new one (off when absent)" };
 
 /// The paper's planner (SPEC §3.3), and with `prediction` the predictive one.
 pub(crate) const ONLINE: Description = Description {
     name: "online",
     summary: "the paper's online planner: tracks, growing circle estimates, Dubins replans",
     keys: &[
-        describe::SENSING_KEYS[0],
-        describe::SENSING_KEYS[1],
-        describe::SENSING_KEYS[2],
+        describe::SAFE_DISTANCE,
+        describe::RAYS,
+        describe::FIELD_OF_VIEW,
         describe::RANGE_RATE,
         R1,
         Key { name: "growth", unit: "", what: "R2 / R1: how an estimate grows when the obstacle is seen again" },
         Key { name: "r_max", unit: "m", what: "the largest estimate" },
-        TRACKING[0],
-        TRACKING[1],
-        TRACKING[2],
-        TRACKING[3],
-        TRACKING[4],
+        FIT,
+        MEMORY,
+        TRACK_TIMEOUT,
+        describe::CLEARANCE,
+        TRACK_GATE,
         Key { name: "prediction", unit: "", what: "none (the paper) or constant_velocity" },
     ],
     needs: Needs { senses: true, knows_map: false, range_rates: true, moving: true },
@@ -61,15 +63,15 @@ pub(crate) const FIXED: Description = Description {
     name: "fixed",
     summary: "the online planner with one fixed estimate radius r1 (no growth)",
     keys: &[
-        describe::SENSING_KEYS[0],
-        describe::SENSING_KEYS[1],
-        describe::SENSING_KEYS[2],
+        describe::SAFE_DISTANCE,
+        describe::RAYS,
+        describe::FIELD_OF_VIEW,
         R1,
-        TRACKING[0],
-        TRACKING[1],
-        TRACKING[2],
-        TRACKING[3],
-        TRACKING[4],
+        FIT,
+        MEMORY,
+        TRACK_TIMEOUT,
+        describe::CLEARANCE,
+        TRACK_GATE,
     ],
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
@@ -246,8 +248,6 @@ pub struct OnlinePlanner {
     infeasible: u32,
     detections: u32,
     events: Vec<PlanEvent>,
-    /// The estimate of each of `events`, whole (the events carry its circle).
-    event_estimates: Vec<Estimate>,
     /// What `prediction = "constant_velocity"` adds ([`predictive`]); idle without it.
     predictive: Predictive,
 }
@@ -272,7 +272,6 @@ impl OnlinePlanner {
             infeasible: 0,
             detections: 0,
             events: Vec::new(),
-            event_estimates: Vec::new(),
             predictive: Predictive::default(),
         }
     }
@@ -328,12 +327,6 @@ impl OnlinePlanner {
     /// Every replan so far.
     pub fn events(&self) -> &[PlanEvent] {
         &self.events
-    }
-
-    /// The estimate of each replan of [`OnlinePlanner::events`], whole: its core and
-    /// the rule that made it.
-    pub fn event_estimates(&self) -> &[Estimate] {
-        &self.event_estimates
     }
 
     /// The active track.
@@ -514,7 +507,6 @@ impl OnlinePlanner {
                 found: plan.is_some(),
                 note: Some(EventNote { estimate: e.circle, track: Some(track), fitted }),
             });
-            self.event_estimates.push(e);
         }
         match plan {
             Some(path) => {

@@ -42,7 +42,9 @@ fn fly_checked(world: &World, config: FlightConfig) -> FlightLog {
     let mut seen = 0;
     while flight.step(&mut rng).is_none() {
         let planner = flight.planner();
-        for (event, e) in planner.events()[seen..].iter().zip(&planner.event_estimates()[seen..]) {
+        // A tick replans at most once: a new event's estimate is the current one.
+        for event in &planner.events()[seen..] {
+            let (e, _) = planner.current_estimate().expect("a replan has an estimate");
             let e = *e;
             assert!(e.contains_all(&planner.track().points), "estimate misses a track point at t = {}", event.time);
             for c in &event.avoided {

@@ -54,7 +54,7 @@ pub(super) fn resolve(
     customs: Vec<Option<CustomChoice>>,
     fail: &Fail<'_>,
 ) -> Result<Experiment, ExperimentError> {
-    check_top(&file, fail)?;
+    check_top(&file, &customs, fail)?;
     let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
@@ -125,12 +125,9 @@ pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> 
     let jittered = experiment.file.scene.jitter.is_some();
     for (c, cell) in experiment.cells.iter().enumerate() {
         let body = cell.vehicle.body_radius;
-        let contact = body + sensor::CONTACT_EPS;
         let in_cell = if experiment.cells.len() > 1 {
-            {
-                let set: Vec<String> = cell.set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-                format!(" in cell {c} (sweep {:?}: {})", cell.sweep, set.join(", "))
-            }
+            let set: Vec<String> = cell.set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            format!(" in cell {c} (sweep {:?}: {})", cell.sweep, set.join(", "))
         } else {
             String::new()
         };
@@ -138,21 +135,18 @@ pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> 
             let at = format!("scene.obstacles[{i}]");
             let placed = if jittered { spec.at_time_zero(o, spec.velocity) } else { spec.place(o, cell).map(|p| p.0) };
             let placed = placed.map_err(|e| fail(&at, e.to_string()))?;
-            for (what, p) in poses {
-                let d = placed.distance_to_point(p);
-                if d < contact {
-                    let message = if placed.contains(p) {
-                        format!("the {what} pose is inside this obstacle at time 0{in_cell}")
-                    } else {
-                        // To the nanometre (the contact tolerance), not to the ulp.
-                        let d = (d * 1e9).round() / 1e9;
-                        format!(
-                            "the {what} pose is {d} m from this obstacle at time 0{in_cell}, within the vehicle's \
-                             body radius of {body} m: the flight would begin or end in contact"
-                        )
-                    };
-                    return Err(fail(&at, message));
-                }
+            if let Some((what, p)) = poses.into_iter().find(|(_, p)| !crate::scene::clear_of(&placed, *p, body)) {
+                let message = if placed.contains(p) {
+                    format!("the {what} pose is inside this obstacle at time 0{in_cell}")
+                } else {
+                    // To the nanometre (the contact tolerance), not to the ulp.
+                    let d = (placed.distance_to_point(p) * 1e9).round() / 1e9;
+                    format!(
+                        "the {what} pose is {d} m from this obstacle at time 0{in_cell}, within the vehicle's \
+                         body radius of {body} m: the flight would begin or end in contact"
+                    )
+                };
+                return Err(fail(&at, message));
             }
         }
         if let Some(field) = &experiment.file.scene.field
@@ -236,7 +230,11 @@ pub(super) fn moves(motions: &[MotionSpec], field: Option<FieldMotion>, cells: &
 }
 
 /// The name, the seeds and the planner names.
-pub(super) fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+pub(super) fn check_top(
+    file: &ExperimentFile,
+    customs: &[Option<CustomChoice>],
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
     if file.name.trim().is_empty() || file.name.contains(['/', '\\']) || file.name.starts_with('.') {
         return Err(fail("name", "must be a plain, non-empty folder name".into()));
     }
@@ -247,12 +245,15 @@ pub(super) fn check_top(file: &ExperimentFile, fail: &Fail<'_>) -> Result<(), Ex
     if file.planners.is_empty() {
         return Err(fail("planners", "at least one planner is needed".into()));
     }
-    for (i, p) in file.planners.iter().enumerate() {
-        // (`prediction` on another kind is a foreign key: `check_planner_keys`.)
-        // A registered kind reads range rates when it says it does.
-        let predicts = p.prediction == Some(Prediction::ConstantVelocity)
-            || p.kind == PlannerKind::Vo
-            || (p.kind.builtin() == PlannerKind::Custom && p.range_rate.is_some());
+    for (i, (p, custom)) in file.planners.iter().zip(customs).enumerate() {
+        // What the kind says (`prediction` on another kind is a foreign key:
+        // `check_planner_keys`); the online planner reads them only when it predicts.
+        let description = custom.as_ref().map_or_else(
+            || p.kind.builtin().description().expect("a built-in kind is described"),
+            CustomChoice::description,
+        );
+        let predicts = description.needs.range_rates
+            && (p.kind != PlannerKind::Online || p.prediction == Some(Prediction::ConstantVelocity));
         if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
             let at =
                 if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };
