@@ -1,8 +1,8 @@
-//! The literature's baseline (SPEC §3.4 `bug`): boundary following for a constant-speed
+//! The literature's baseline (design §9.6): boundary following for a constant-speed
 //! vehicle with bounded turn rate, the Bug/TangentBug family adapted to Dubins
 //! kinematics after Matveev, Hoy and Savkin's sliding-mode boundary-following law.
 //!
-//! Rules, in SPEC terms (needs a fan sensor):
+//! Rules, in the design's terms (needs a fan sensor):
 //! 1. *To goal:* fly the obstacle-free Dubins path to the goal. A hit within
 //!    `safe_distance` that lies within `standoff` of that path starts boundary
 //!    following, remembering the distance to the goal there. The vehicle turns towards
@@ -61,8 +61,10 @@ pub(crate) const DESCRIPTION: Description = Description {
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
 
-/// The boundary follower's parameters.
+/// The boundary follower's parameters (the `bug` kind's keys; a key a file leaves out
+/// takes [`BugConfig::default`]'s value).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
 pub struct BugConfig {
     /// Hits this close are detections and can start following, metres.
     pub safe_distance: f64,

@@ -30,15 +30,17 @@ pub struct Problem<'w> {
     pub goal: Pose,
 }
 
-/// A planner kind from outside the crate: its description, its configuration type,
-/// how that is checked and how a planner is built from it. A runner flies it like a
-/// built-in one ([`crate::PlannerChoice::Custom`]); `runner::registry::Registry::with`
-/// makes it a `kind` of experiment files, its configuration read from the planner's
-/// `params` table.
+/// A planner kind: its description, its configuration type (the keys an experiment
+/// file gives it), how that is checked and how a planner is built from it. The
+/// built-in kinds implement it ([`crate::OnlineKind`], [`crate::BugKind`], ...), and so
+/// does a kind from outside the crate, which a runner flies like a built-in one
+/// ([`crate::PlannerChoice::Custom`]); `runner::registry::Registry::with` makes any
+/// kind a `kind` of experiment files, its configuration read from the planner's own
+/// keys.
 pub trait Kind: Send + Sync + 'static {
-    /// Its configuration.
+    /// Its configuration, as an experiment file writes it.
     type Config: fmt::Debug + Send + Sync + 'static;
-    /// Its name, keys (besides `params`) and needs.
+    /// Its name, keys and needs.
     const DESCRIPTION: Description;
     /// Checks a configuration against the sensor it will read.
     ///
@@ -50,7 +52,47 @@ pub trait Kind: Send + Sync + 'static {
     }
     /// The planner for one episode (the configuration has been validated).
     fn build<'w>(config: &Self::Config, problem: &Problem<'w>) -> Box<dyn Planner + 'w>;
+    /// The flight configuration's planner: a kind from outside the crate is a
+    /// [`crate::PlannerChoice::Custom`] (the default); a built-in kind its own variant,
+    /// whose errors name the field they concern.
+    fn choice(config: Self::Config) -> crate::PlannerChoice
+    where
+        Self: Sized,
+    {
+        crate::PlannerChoice::Custom(CustomChoice::new::<Self>(config))
+    }
 }
+
+/// [`Kind`] for a built-in kind whose configuration becomes its own
+/// [`crate::PlannerChoice`] variant: checked and built through that variant.
+macro_rules! builtin_kind {
+    ($(#[$doc:meta])* $kind:ident, $config:ty, $description:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct $kind;
+
+        impl $crate::describe::Kind for $kind {
+            type Config = $config;
+            const DESCRIPTION: $crate::describe::Description = $description;
+
+            fn validate(config: &$config, sensor: &::sensor::SensorConfig) -> Result<(), String> {
+                Self::choice(*config).validate(sensor).map_err(|e| e.to_string())
+            }
+
+            fn build<'w>(
+                config: &$config,
+                problem: &$crate::describe::Problem<'w>,
+            ) -> Box<dyn $crate::Planner + 'w> {
+                Self::choice(*config).build(problem)
+            }
+
+            fn choice(config: $config) -> $crate::PlannerChoice {
+                config.into()
+            }
+        }
+    };
+}
+pub(crate) use builtin_kind;
 
 /// A configured planner of a [`Kind`], type-erased so that it can sit in a
 /// [`crate::PlannerChoice`]. Two are equal when they are the same configuration (one
@@ -156,7 +198,7 @@ pub struct Description {
     pub name: &'static str,
     /// What it is, in one line.
     pub summary: &'static str,
-    /// The keys it takes.
+    /// The keys it takes besides `name` and `kind`.
     pub keys: &'static [Key],
     /// What it needs.
     pub needs: Needs,
@@ -199,14 +241,14 @@ pub const NODE_LIMIT: Key = Key { name: "node_limit", unit: "", what: "poses one
 
 /// Every built-in kind, in the order `runner kinds` lists them.
 pub const DESCRIPTIONS: &[&Description] = &[
-    &crate::online::ONLINE,
-    &crate::online::FIXED,
-    &crate::planners::KNOWN,
-    &crate::bug::DESCRIPTION,
-    &crate::grid_planner::GRID,
-    &crate::grid_planner::KNOWN_GRID,
-    &crate::planners::DIRECT,
-    &crate::vo::DESCRIPTION,
+    &<crate::OnlineKind as Kind>::DESCRIPTION,
+    &<crate::FixedKind as Kind>::DESCRIPTION,
+    &<crate::KnownKind as Kind>::DESCRIPTION,
+    &<crate::BugKind as Kind>::DESCRIPTION,
+    &<crate::GridKind as Kind>::DESCRIPTION,
+    &<crate::KnownGridKind as Kind>::DESCRIPTION,
+    &<crate::DirectKind as Kind>::DESCRIPTION,
+    &<crate::VoKind as Kind>::DESCRIPTION,
 ];
 
 /// The built-in kind called `name`.

@@ -123,7 +123,7 @@ pub enum ConfigError {
         /// The rejected value.
         value: f64,
     },
-    /// `safe_distance > sensor_range` (SPEC §2: an error, not a clamp).
+    /// `safe_distance > sensor_range` (design §3.3: an error, not a clamp).
     #[error("safe_distance ({safe_distance}) must not exceed sensor_range ({sensor_range})")]
     SafeDistanceAboveRange {
         /// `D_safe`, metres.
@@ -169,7 +169,7 @@ impl ConfigError {
     }
 }
 
-/// The rule `safe_distance <= sensor_range` (SPEC §2: an error, not a clamp).
+/// The rule `safe_distance <= sensor_range` (design §3.3: an error, not a clamp).
 pub(crate) fn check_safe_distance(safe_distance: f64, sensor_range: f64) -> Result<(), ConfigError> {
     if safe_distance > sensor_range {
         return Err(ConfigError::SafeDistanceAboveRange { safe_distance, sensor_range });

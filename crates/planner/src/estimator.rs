@@ -1,4 +1,4 @@
-//! The circle estimates made from an obstacle track's points (SPEC §3.3 step 4; the
+//! The circle estimates made from an obstacle track's points (design §6.4; the
 //! tracks themselves live in the online planner).
 //!
 //! The one idea: an estimate is a circle of radius `R` (the growth schedule `R1`,
@@ -67,7 +67,7 @@ pub struct EstimatorConfig {
 }
 
 impl Default for EstimatorConfig {
-    /// The defaults of SPEC §3.3: `R1 = 4 m`, `growth = 1.5`, `R_max = 50 m`, no fit.
+    /// The defaults of design §6.1: `R1 = 4 m`, `growth = 1.5`, `R_max = 50 m`, no fit.
     fn default() -> Self {
         EstimatorConfig { r1: 4.0, growth: 1.5, r_max: 50.0, fit: Fit::None }
     }

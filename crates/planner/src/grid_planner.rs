@@ -1,4 +1,4 @@
-//! The practitioner's baseline (SPEC §3.4 `grid`): an occupancy grid built from every
+//! The practitioner's baseline (design §9.5): an occupancy grid built from every
 //! ray (free along it, occupied at its hit; unknown counts as free), inflated by the
 //! clearance, planned with hybrid A*; a replan when a newly occupied cell's inflation
 //! meets the path ahead, and an escape (the search retried after waits that double,
@@ -108,6 +108,71 @@ impl GridConfig {
     }
 }
 
+/// The `grid` kind's keys as an experiment file writes them (a key a file leaves out
+/// takes [`GridConfig::default`]'s value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
+pub struct GridKeys {
+    /// Hits this close count as detections, metres.
+    pub safe_distance: f64,
+    /// Inflation of occupied cells, metres.
+    pub clearance: f64,
+    /// Cell size, metres.
+    pub resolution: f64,
+    /// Poses one search may expand.
+    pub node_limit: usize,
+}
+
+impl Default for GridKeys {
+    fn default() -> Self {
+        let c = GridConfig::default();
+        GridKeys {
+            safe_distance: c.safe_distance,
+            clearance: c.clearance,
+            resolution: c.resolution,
+            node_limit: c.search.node_limit,
+        }
+    }
+}
+
+impl From<GridKeys> for GridConfig {
+    fn from(k: GridKeys) -> Self {
+        GridConfig {
+            resolution: k.resolution,
+            clearance: k.clearance,
+            safe_distance: k.safe_distance,
+            search: HybridConfig { node_limit: k.node_limit, ..HybridConfig::default() },
+        }
+    }
+}
+
+/// The `known_grid` kind's keys: the grid's without the safe distance (it does not
+/// sense).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
+pub struct KnownGridKeys {
+    /// Inflation of occupied cells, metres.
+    pub clearance: f64,
+    /// Cell size, metres.
+    pub resolution: f64,
+    /// Poses one search may expand.
+    pub node_limit: usize,
+}
+
+impl Default for KnownGridKeys {
+    fn default() -> Self {
+        let k = GridKeys::default();
+        KnownGridKeys { clearance: k.clearance, resolution: k.resolution, node_limit: k.node_limit }
+    }
+}
+
+impl From<KnownGridKeys> for GridConfig {
+    fn from(k: KnownGridKeys) -> Self {
+        GridKeys { clearance: k.clearance, resolution: k.resolution, node_limit: k.node_limit, ..GridKeys::default() }
+            .into()
+    }
+}
+
 /// A grid covering start, goal and `extra` points with `margin` metres round them.
 fn grid_around(points: impl Iterator<Item = DVec2>, margin: f64, config: &GridConfig) -> OccupancyGrid {
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
@@ -165,12 +230,13 @@ pub struct GridPlanner {
 }
 
 impl GridPlanner {
-    /// A planner reading `sensor`, for a vehicle of `turn_radius` metres. The config
-    /// must have been validated.
-    pub fn new(config: GridConfig, sensor: SensorConfig, turn_radius: f64) -> GridPlanner {
+    /// A planner for a vehicle of `turn_radius` metres reading `sensor` (the argument
+    /// order of every built-in planner: configuration, turning radius, then what else
+    /// it needs). The config must have been validated.
+    pub fn new(config: GridConfig, turn_radius: f64, sensor: &SensorConfig) -> GridPlanner {
         GridPlanner {
             config,
-            sensor,
+            sensor: *sensor,
             turn_radius,
             goal: Pose::new(0.0, 0.0, 0.0),
             grid: None,

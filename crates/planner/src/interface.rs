@@ -1,4 +1,4 @@
-//! The one interface the flight loop drives every planner through (SPEC §3.4).
+//! The one interface the flight loop drives every planner through (design §8).
 //!
 //! At the start the loop asks the planner for its first path ([`Planner::begin`]); then,
 //! at each sensor tick, it gives it an [`Observation`] (time, pose, the sensor's hits and

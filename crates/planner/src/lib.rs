@@ -48,16 +48,18 @@ pub use flight::{
     Flight, FlightLog, FlightSetup, Flown, Metrics, Outcome, PlannedPath, Stepping, Tick, TickDecision, Timing,
     Vehicle, turn_flown,
 };
-pub use grid_planner::{GridConfig, GridPlanner};
+pub use grid_planner::{GridConfig, GridKeys, GridPlanner, KnownGridKeys};
 pub use hybrid_astar::{HybridAStar, HybridConfig};
 pub use interface::{Begin, Counters, Decision, EventNote, Observation, PlanEvent, Planner, TickNote};
 pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;
 pub use online::{
-    Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlinePlanner, PREDICTION_WINDOW, Prediction, VELOCITY_REPLAN,
+    FixedKeys, Memory, ON_HEADING_SIN, ObstacleTrack, OnlineConfig, OnlineKeys, OnlinePlanner, PREDICTION_WINDOW,
+    Prediction, VELOCITY_REPLAN,
 };
 pub use planners::{
-    DirectPlanner, FlightConfig, KnownPlanner, PlannerChoice, fly, fly_observed, fly_planner, reference_path,
+    BugKind, DirectKeys, DirectKind, DirectPlanner, FixedKind, FlightConfig, GridKind, KnownGridKind, KnownKeys,
+    KnownKind, KnownPlanner, OnlineKind, PlannerChoice, VoKind, fly, fly_observed, fly_planner, reference_path,
 };
 pub use velocity::{
     CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MEMORY,

@@ -17,11 +17,11 @@ use crate::bug::{BugConfig, BugPlanner};
 use crate::describe::{self, Description, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
-use crate::grid_planner::{GridConfig, GridPlanner, true_map};
+use crate::grid_planner::{GridConfig, GridKeys, GridPlanner, KnownGridKeys, true_map};
 use crate::hybrid_astar::{HybridAStar, HybridConfig};
 use crate::interface::{Begin, Counters, Decision, Observation, PlanEvent, Planner, TickNote};
 use crate::occupancy::OccupancyGrid;
-use crate::online::{OnlineConfig, OnlinePlanner};
+use crate::online::{FixedKeys, OnlineConfig, OnlineKeys, OnlinePlanner};
 use crate::tangent_graph::{TangentGraph, avoidance_circles};
 
 /// Which planner flies an episode, and its parameters: a built-in one, or one of a
@@ -84,7 +84,7 @@ impl PlannerChoice {
             }
             PlannerChoice::Known { clearance } => Box::new(KnownPlanner::new(world, *clearance, r)),
             PlannerChoice::Bug(c) => Box::new(BugPlanner::new(*c, r, sensor)),
-            PlannerChoice::Grid(c) => Box::new(GridPlanner::new(*c, *sensor, r)),
+            PlannerChoice::Grid(c) => Box::new(GridPlanner::new(*c, r, sensor)),
             PlannerChoice::KnownGrid(c) => Box::new(KnownPlanner::on_grid(world, *c, r, start, goal)),
             PlannerChoice::Direct => Box::new(DirectPlanner { turn_radius: r }),
             PlannerChoice::Vo(c) => {
@@ -111,6 +111,122 @@ pub(crate) const DIRECT: Description = Description {
     keys: &[],
     needs: Needs { senses: false, knows_map: false, range_rates: false, moving: true },
 };
+
+/// The `known` kind's keys.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
+pub struct KnownKeys {
+    /// Inflation of each enclosing circle, metres.
+    pub clearance: f64,
+}
+
+impl Default for KnownKeys {
+    fn default() -> Self {
+        KnownKeys { clearance: OnlineConfig::default().clearance }
+    }
+}
+
+/// The `direct` kind's keys: none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(deny_unknown_fields))]
+pub struct DirectKeys {}
+
+describe::builtin_kind!(
+    /// The `online` kind: the paper's planner, and with `prediction` the predictive one.
+    OnlineKind,
+    OnlineKeys,
+    crate::online::ONLINE
+);
+describe::builtin_kind!(
+    /// The `fixed` kind: the online planner with one estimate radius.
+    FixedKind,
+    FixedKeys,
+    crate::online::FIXED
+);
+describe::builtin_kind!(
+    /// The `known` kind: the tangent graph on the true map (a reference).
+    KnownKind,
+    KnownKeys,
+    KNOWN
+);
+describe::builtin_kind!(
+    /// The `bug` kind: boundary following.
+    BugKind,
+    BugConfig,
+    crate::bug::DESCRIPTION
+);
+describe::builtin_kind!(
+    /// The `grid` kind: an occupancy grid from the rays and hybrid A*.
+    GridKind,
+    GridKeys,
+    crate::grid_planner::GRID
+);
+describe::builtin_kind!(
+    /// The `known_grid` kind: hybrid A* on the true map (a reference).
+    KnownGridKind,
+    KnownGridKeys,
+    crate::grid_planner::KNOWN_GRID
+);
+describe::builtin_kind!(
+    /// The `direct` kind: the obstacle-free Dubins path (the floor).
+    DirectKind,
+    DirectKeys,
+    DIRECT
+);
+describe::builtin_kind!(
+    /// The `vo` kind: velocity obstacles.
+    VoKind,
+    crate::VoConfig,
+    crate::vo::DESCRIPTION
+);
+
+impl From<OnlineKeys> for PlannerChoice {
+    fn from(k: OnlineKeys) -> Self {
+        PlannerChoice::Online(k.into())
+    }
+}
+
+impl From<FixedKeys> for PlannerChoice {
+    fn from(k: FixedKeys) -> Self {
+        PlannerChoice::Online(k.into())
+    }
+}
+
+impl From<KnownKeys> for PlannerChoice {
+    fn from(k: KnownKeys) -> Self {
+        PlannerChoice::Known { clearance: k.clearance }
+    }
+}
+
+impl From<BugConfig> for PlannerChoice {
+    fn from(c: BugConfig) -> Self {
+        PlannerChoice::Bug(c)
+    }
+}
+
+impl From<GridKeys> for PlannerChoice {
+    fn from(k: GridKeys) -> Self {
+        PlannerChoice::Grid(k.into())
+    }
+}
+
+impl From<KnownGridKeys> for PlannerChoice {
+    fn from(k: KnownGridKeys) -> Self {
+        PlannerChoice::KnownGrid(k.into())
+    }
+}
+
+impl From<DirectKeys> for PlannerChoice {
+    fn from(_: DirectKeys) -> Self {
+        PlannerChoice::Direct
+    }
+}
+
+impl From<crate::VoConfig> for PlannerChoice {
+    fn from(c: crate::VoConfig) -> Self {
+        PlannerChoice::Vo(c)
+    }
+}
 
 /// The reference path of an episode, as the `known` planner would fly it: on a static
 /// world the tangent-graph path round the true enclosing circles inflated by

@@ -1,8 +1,8 @@
-//! Planning around circles that move at constant velocities (SPEC §3.5): the replan
+//! Planning around circles that move at constant velocities (design §10.5): the replan
 //! of the predictive online planner and the clairvoyant `known` reference of moving
 //! scenes.
 //!
-//! The rule, in SPEC terms: each moving estimate (a circle of radius `R` centred at
+//! The rule, in the design's terms: each moving estimate (a circle of radius `R` centred at
 //! `c` now, moving at `u`) is avoided where the path will pass it. Start by guessing
 //! that the path passes obstacle `i` when the plan that ignores the moving estimates
 //! comes nearest to it (`τ_i`, seconds from now); plan with

@@ -1,4 +1,4 @@
-//! A track's velocity (SPEC §3.5): from the range rates of its detections, or, without
+//! A track's velocity (design §10.2, §10.3): from the range rates of its detections, or, without
 //! range rates, from the circles a fan's hits of one tick fit, followed over ticks; and
 //! the rule that makes a track whose detections do not fit one moving circle static.
 //!

@@ -1,6 +1,6 @@
 //! A reactive velocity-obstacle baseline (Fiorini and Shiller, "Motion planning in
 //! dynamic environments using velocity obstacles", IJRR 1998), adapted to a vehicle of
-//! constant speed and bounded turn rate (SPEC §3.4 `vo`).
+//! constant speed and bounded turn rate (design §9.7).
 //!
 //! Each tick the sensor's hits within the safe distance are grouped into obstacles
 //! (neighbouring rays whose hit points lie within [`VoConfig::gap`] of each other), each
@@ -43,8 +43,10 @@ pub(crate) const DESCRIPTION: Description = Description {
 /// Curvatures tried each tick, evenly spaced over `[-1/r, 1/r]`.
 pub const CANDIDATES: u32 = 21;
 
-/// The velocity-obstacle baseline's parameters.
+/// The velocity-obstacle baseline's parameters (the `vo` kind's keys; a key a file
+/// leaves out takes [`VoConfig::default`]'s value).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
 pub struct VoConfig {
     /// Hits this close are obstacles, metres.
     pub safe_distance: f64,

@@ -4,7 +4,8 @@
 //! re-aims at the goal once the ray has been clear for a second.
 //!
 //! The whole of it: the planner (the [`Planner`] trait), its configuration (any serde
-//! type: here `near`, read from the planner's `params` table), its description (name,
+//! type that deserialises and serialises: here `near`, a key of the planner's table), its
+//! description (name,
 //! keys, needs) and build function (the [`Kind`] trait), and one line that registers
 //! it: `Registry::new().with::<Swerve>()`.
 //!
@@ -16,14 +17,14 @@
 use std::path::Path;
 
 use geometry::{DubinsPath, Pose};
-use planner::describe::{Description, FIELD_OF_VIEW, Kind, Needs, Problem, RAYS};
+use planner::describe::{Description, FIELD_OF_VIEW, Key, Kind, Needs, Problem, RAYS};
 use planner::{Begin, Counters, Decision, Observation, Planner};
 use runner::config::Experiment;
 use runner::registry::Registry;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
-/// Swerve's parameters, from the planner's `params` table.
-#[derive(Debug, Clone, Copy, Deserialize)]
+/// Swerve's parameters: its own keys in a planner's table.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 struct SwerveConfig {
     /// Hits closer than this make it swerve, metres.
@@ -89,7 +90,7 @@ impl Kind for Swerve {
     const DESCRIPTION: Description = Description {
         name: "swerve",
         summary: "the Dubins path, a full-rate turn away from anything within `near`",
-        keys: &[RAYS, FIELD_OF_VIEW],
+        keys: &[RAYS, FIELD_OF_VIEW, Key { name: "near", unit: "m", what: "hits this close make it swerve" }],
         needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
     };
 
@@ -188,14 +189,22 @@ mod tests {
         assert_eq!(flown, 10);
     }
 
-    /// Its `params` are checked like any key: a foreign one, and a bad value.
+    /// Its keys are checked like a built-in kind's: a foreign one, a misspelt one, a
+    /// value of the wrong type and one out of range.
     #[test]
-    fn bad_params_name_their_line() {
+    fn bad_keys_name_their_line() {
         let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/swerve.toml")).unwrap();
         let path = Path::new("swerve.toml");
+        let line = text.lines().position(|l| l == "near = 12.0").unwrap() + 1;
         let e = Experiment::parse_with(path, &text.replace("near = 12.0", "nearr = 12.0"), &registry()).unwrap_err();
-        assert_eq!(e.field.as_deref(), Some("planners[0].params.nearr"), "{e}");
-        assert!(e.line.is_some() && e.message.contains("unknown field `nearr`"), "{e}");
+        assert_eq!((e.field.as_deref(), e.line), (Some("planners[0].nearr"), Some(line)), "{e}");
+        assert!(e.message.contains("nearr is not a key of any planner kind, not of kind \"swerve\""), "{e}");
+        let e = Experiment::parse_with(path, &text.replace("near = 12.0", "standoff = 2.0"), &registry()).unwrap_err();
+        assert_eq!((e.field.as_deref(), e.line), (Some("planners[0].standoff"), Some(line)), "{e}");
+        assert!(e.message.contains("standoff is a key of kind \"bug\""), "{e}");
+        let e = Experiment::parse_with(path, &text.replace("near = 12.0", "near = \"far\""), &registry()).unwrap_err();
+        assert_eq!((e.field.as_deref(), e.line), (Some("planners[0].near"), Some(line)), "{e}");
+        assert!(e.message.contains("invalid type: string \"far\", expected f64"), "{e}");
         let e = Experiment::parse_with(path, &text.replace("near = 12.0", "near = 99.0"), &registry()).unwrap_err();
         assert!(e.to_string().contains("near must be in (0, sensor range = 30], got 99"), "{e}");
         // Without the registration the kind is unknown.

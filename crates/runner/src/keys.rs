@@ -4,7 +4,7 @@
 
 use planner::{ConfigField, Fit, Memory, Named};
 
-use crate::config::{Cell, PlannerKind};
+use crate::config::Cell;
 use sensor::SensorField;
 
 /// A key a `[[sweep]]` table may set (a list sweeps it). The declaration order is the
@@ -184,18 +184,28 @@ impl SweepKey {
         if unit.is_empty() { title.to_string() } else { format!("{title} ({unit})") }
     }
 
-    /// Sets this key to `value` in a cell's configuration. The value has this key's
-    /// kind (the parser makes sure).
-    pub fn apply(self, value: &SweepValue, cell: &mut Cell) {
-        match (self, value) {
-            (SweepKey::Fit, SweepValue::Fit(f)) => cell.planners.iter_mut().for_each(|p| p.online.estimator.fit = *f),
-            (SweepKey::Memory, SweepValue::Memory(m)) => cell.planners.iter_mut().for_each(|p| p.online.memory = *m),
-            (key, SweepValue::Number(x)) => key.apply_number(*x, cell),
-            _ => unreachable!("a swept value of the wrong kind passed the parser"),
-        }
+    /// Whether it is a planner's key: set in each planner whose kind takes it
+    /// ([`crate::config`] reads the planner's configuration again with it), not in
+    /// the cell.
+    pub fn is_planner_key(self) -> bool {
+        matches!(
+            self,
+            SweepKey::SafeDistance
+                | SweepKey::R1
+                | SweepKey::Growth
+                | SweepKey::RMax
+                | SweepKey::Clearance
+                | SweepKey::TrackTimeout
+                | SweepKey::Fit
+                | SweepKey::Memory
+        )
     }
 
-    fn apply_number(self, x: f64, cell: &mut Cell) {
+    /// Sets this key to `value` in a cell's configuration, if it is the cell's (a
+    /// planner's key is set in the planners' configurations: [`SweepKey::is_planner_key`]).
+    /// The value has this key's kind (the parser makes sure).
+    pub fn apply(self, value: &SweepValue, cell: &mut Cell) {
+        let SweepValue::Number(x) = *value else { return };
         match self {
             SweepKey::Speed => cell.vehicle.speed = x,
             SweepKey::TurnRadius => cell.vehicle.turn_radius = x,
@@ -208,31 +218,7 @@ impl SweepKey {
             SweepKey::FieldCount => cell.field_count = Some(x as usize),
             SweepKey::ObstacleSpeed => cell.obstacle_speed = Some(x),
             SweepKey::ObstacleHeading => cell.obstacle_heading = Some(x),
-            _ => {
-                for p in &mut cell.planners {
-                    let (online, fixed) = (&mut p.online, p.kind == PlannerKind::Fixed);
-                    match self {
-                        SweepKey::SafeDistance => online.safe_distance = x,
-                        SweepKey::Clearance => {
-                            online.clearance = x;
-                            p.clearance = x;
-                        }
-                        SweepKey::TrackTimeout => online.track_timeout = x,
-                        // The fixed baseline has one radius: R1 is it, growth and R_max
-                        // do not apply.
-                        SweepKey::R1 if fixed => {
-                            online.estimator = planner::EstimatorConfig {
-                                fit: online.estimator.fit,
-                                ..planner::EstimatorConfig::fixed(x)
-                            }
-                        }
-                        SweepKey::R1 => online.estimator.r1 = x,
-                        SweepKey::Growth if !fixed => online.estimator.growth = x,
-                        SweepKey::RMax if !fixed => online.estimator.r_max = x,
-                        _ => {}
-                    }
-                }
-            }
+            _ => debug_assert!(self.is_planner_key()),
         }
     }
 }
@@ -285,6 +271,15 @@ impl SweepValue {
         match self {
             SweepValue::Number(x) => Some(*x),
             _ => None,
+        }
+    }
+
+    /// As a TOML value: a float, or the name.
+    pub fn to_toml(&self) -> toml::Value {
+        match self {
+            SweepValue::Number(x) => toml::Value::Float(*x),
+            SweepValue::Fit(v) => toml::Value::String(v.name().into()),
+            SweepValue::Memory(v) => toml::Value::String(v.name().into()),
         }
     }
 

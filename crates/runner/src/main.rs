@@ -186,7 +186,8 @@ fn load(path: &Path) -> Result<Experiment, Failure> {
 }
 
 fn kinds() -> Result<(), Failure> {
-    for d in planner::describe::DESCRIPTIONS {
+    for kind in runner::registry::Registry::new().kinds() {
+        let d = kind.description;
         let n = d.needs;
         let needs = [(n.senses, "senses"), (n.knows_map, "knows the map"), (n.range_rates, "reads range rates")]
             .iter()
@@ -196,9 +197,14 @@ fn kinds() -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", ");
         out!("{}: {} ({needs})", d.name, d.summary);
+        // Every key the kind's configuration has, with its default.
+        let defaults = kind.configure(&toml::Table::new()).map(|c| c.keys).unwrap_or_default();
         for k in planner::describe::COMMON_KEYS.iter().chain(d.keys) {
-            let unit = if k.unit.is_empty() { String::new() } else { format!(" ({})", k.unit) };
-            out!("  {}{unit}: {}", k.name, k.what);
+            let default = defaults.get(k.name).map(|v| format!("default {v}"));
+            let notes: Vec<String> =
+                (!k.unit.is_empty()).then(|| k.unit.to_string()).into_iter().chain(default).collect();
+            let notes = if notes.is_empty() { String::new() } else { format!(" ({})", notes.join(", ")) };
+            out!("  {}{notes}: {}", k.name, k.what);
         }
     }
     Ok(())

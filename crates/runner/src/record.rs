@@ -44,7 +44,7 @@ impl<'de> Deserialize<'de> for Num {
     }
 }
 
-/// One row of `episodes.csv`: SPEC §5's columns in order, then ours. Every field is
+/// One row of `episodes.csv`: the columns of design §12.1 in order, then ours. Every field is
 /// deterministic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {

@@ -1,94 +1,206 @@
-//! Planner kinds from outside the workspace, named in experiment files like the
-//! built-in ones. A kind is a type implementing [`planner::describe::Kind`] whose
-//! configuration deserialises from TOML; registering it is one line:
+//! The planner kinds an experiment file may name: the built-in ones and any kind a
+//! program adds. A kind is a type implementing [`planner::describe::Kind`] whose
+//! configuration deserialises from TOML (and serialises back, for the manifest);
+//! registering it is one line:
 //!
 //! ```ignore
 //! let registry = Registry::new().with::<Swerve>();
 //! let experiment = Experiment::load_with(Path::new("swerve.toml"), &registry)?;
 //! ```
 //!
-//! A planner of that kind then takes the keys its description lists (`name`, `kind`
-//! and, say, `safe_distance`, `rays`, `field_of_view`) and a `params` table that is its
-//! configuration: a key the configuration does not have, or a value of the wrong type,
-//! is an error naming the file, the line and `planners[i].params.key`, as for the
-//! built-in kinds. `crates/runner/examples/custom_planner.rs` is a whole one.
+//! A planner's table is read in two parts. The keys every kind may have (`name`,
+//! `kind`, and for a kind that lists them `rays`, `field_of_view`, `range_rate`) are
+//! the runner's; every other key is the kind's own and is read into its
+//! configuration. A key the kind does not list is refused naming its line, the kinds
+//! that take it and the keys this kind takes; a value of the wrong type names its
+//! line and key. `crates/runner/examples/custom_planner.rs` is a whole kind from
+//! outside the workspace.
 
-use planner::describe::{CustomChoice, Description, Kind};
+use planner::PlannerChoice;
+use planner::describe::{Description, Kind};
+use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-/// The planner kinds an experiment file may name besides the built-in ones.
-#[derive(Clone, Default)]
+/// The planner kinds an experiment file may name.
+#[derive(Clone)]
 pub struct Registry {
     kinds: Vec<Registered>,
 }
 
-/// One registered kind: its description and how its `params` table becomes a
-/// configured planner.
+/// One kind: its description and how a planner's own keys become its flight
+/// configuration.
 #[derive(Clone, Copy)]
-pub(crate) struct Registered {
-    pub(crate) description: &'static Description,
-    parse: fn(&toml::Table) -> Result<CustomChoice, ParamsError>,
+pub struct Registered {
+    /// What the kind says of itself.
+    pub description: &'static Description,
+    parse: fn(&toml::Table) -> Result<Configured, KeyError>,
 }
 
-/// Why a `params` table was refused: where in it (`gain`, `limits.max`; empty for
-/// the table itself) and why.
+impl std::fmt::Debug for Registered {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Registered({:?})", self.description.name)
+    }
+}
+
+/// Kinds are equal by name (a registry holds one kind per name).
+impl PartialEq for Registered {
+    fn eq(&self, other: &Self) -> bool {
+        self.description.name == other.description.name
+    }
+}
+
+/// A planner's own keys read into its kind's configuration: the flight
+/// configuration's planner, and every key of the configuration written out (the
+/// defaults of those the file leaves out), as the manifest records it.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct ParamsError {
-    pub(crate) path: String,
-    pub(crate) message: String,
+pub struct Configured {
+    /// The planner.
+    pub choice: PlannerChoice,
+    /// Every key of its configuration.
+    pub keys: toml::Table,
+}
+
+/// Why a planner's keys were refused: which key (`gain`, `limits.max`; empty for the
+/// table itself) and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyError {
+    /// The key's path inside the planner's table.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl Default for Registry {
+    fn default() -> Self {
+        Registry::new()
+    }
 }
 
 impl Registry {
-    /// No kinds but the built-in ones.
+    /// The built-in kinds, in the order `runner kinds` lists them.
     pub fn new() -> Registry {
-        Registry::default()
+        Registry { kinds: Vec::new() }
+            .with::<planner::OnlineKind>()
+            .with::<planner::FixedKind>()
+            .with::<planner::KnownKind>()
+            .with::<planner::BugKind>()
+            .with::<planner::GridKind>()
+            .with::<planner::KnownGridKind>()
+            .with::<planner::DirectKind>()
+            .with::<planner::VoKind>()
     }
 
     /// With kind `K` too: experiment files may then say `kind = "<its name>"`.
     ///
     /// # Panics
-    /// If `K`'s name is a built-in kind's or an already registered one's (a mistake in
-    /// the program, not in a file).
+    /// If `K`'s name is already taken (a mistake in the program, not in a file).
     #[must_use]
     pub fn with<K: Kind>(mut self) -> Registry
     where
-        K::Config: DeserializeOwned,
+        K::Config: DeserializeOwned + Serialize,
     {
         let name = K::DESCRIPTION.name;
-        assert!(
-            planner::describe::description(name).is_none() && self.get(name).is_none(),
-            "planner kind {name:?} is already taken"
-        );
+        assert!(self.get(name).is_none(), "planner kind {name:?} is already taken");
         self.kinds.push(Registered { description: &K::DESCRIPTION, parse: parse::<K> });
         self
     }
 
-    /// The registered kind called `name`.
-    pub(crate) fn get(&self, name: &str) -> Option<&Registered> {
+    /// The kind called `name`.
+    pub fn get(&self, name: &str) -> Option<&Registered> {
         self.kinds.iter().find(|k| k.description.name == name)
     }
 
-    /// The registered kinds' names, in registration order.
+    /// Every kind's name, in registration order.
     pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
         self.kinds.iter().map(|k| k.description.name)
+    }
+
+    /// Every kind, in registration order.
+    pub fn kinds(&self) -> impl Iterator<Item = &Registered> + '_ {
+        self.kinds.iter()
+    }
+
+    /// The kinds that take the key `key`, by name.
+    pub fn kinds_taking<'a>(&'a self, key: &'a str) -> impl Iterator<Item = &'static str> + 'a {
+        self.kinds.iter().filter(move |k| k.description.keys.iter().any(|x| x.name == key)).map(|k| k.description.name)
     }
 }
 
 impl Registered {
-    /// The configured planner of `params` (an empty table if the file gives none).
-    pub(crate) fn configure(&self, params: Option<&toml::Table>) -> Result<CustomChoice, ParamsError> {
-        let empty = toml::Table::new();
-        (self.parse)(params.unwrap_or(&empty))
+    /// The kind's name.
+    pub fn name(&self) -> &'static str {
+        self.description.name
+    }
+
+    /// Reads `keys`, a planner's own keys (its table without the runner's keys:
+    /// [`crate::config::PlannerCommon::KEYS`]).
+    ///
+    /// # Errors
+    /// [`KeyError`]: a key its configuration does not have, or a bad value.
+    pub fn configure(&self, keys: &toml::Table) -> Result<Configured, KeyError> {
+        (self.parse)(keys)
     }
 }
 
-fn parse<K: Kind>(params: &toml::Table) -> Result<CustomChoice, ParamsError>
+fn parse<K: Kind>(keys: &toml::Table) -> Result<Configured, KeyError>
 where
-    K::Config: DeserializeOwned,
+    K::Config: DeserializeOwned + Serialize,
 {
-    let value = toml::Value::Table(params.clone());
-    serde_path_to_error::deserialize::<_, K::Config>(value).map(CustomChoice::new::<K>).map_err(|e| {
+    let value = toml::Value::Table(keys.clone());
+    let config = serde_path_to_error::deserialize::<_, K::Config>(value).map_err(|e| {
         let path = e.path().to_string();
-        ParamsError { path: if path == "." { String::new() } else { path }, message: e.into_inner().to_string() }
-    })
+        KeyError { path: if path == "." { String::new() } else { path }, message: e.into_inner().to_string() }
+    })?;
+    let keys = toml::Table::try_from(&config)
+        .map_err(|e| KeyError { path: String::new(), message: format!("cannot be written back: {e}") })?;
+    Ok(Configured { choice: K::choice(config), keys })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The registry's built-in kinds are the planner crate's, in its order.
+    #[test]
+    fn the_built_in_kinds_are_the_planner_crates() {
+        let names: Vec<&str> = Registry::new().names().collect();
+        let described: Vec<&str> = planner::describe::DESCRIPTIONS.iter().map(|d| d.name).collect();
+        assert_eq!(names, described);
+    }
+
+    /// Each kind writes back every key its description lists (but the runner's),
+    /// defaults included, and reads what it wrote to the same planner.
+    #[test]
+    fn every_kind_writes_its_keys_back() {
+        let registry = Registry::new();
+        for kind in registry.kinds() {
+            let configured = kind.configure(&toml::Table::new()).unwrap();
+            let listed: Vec<&str> = kind
+                .description
+                .keys
+                .iter()
+                .map(|k| k.name)
+                .filter(|k| !crate::config::PlannerCommon::KEYS.contains(k) && *k != "track_gate")
+                .collect();
+            let written: Vec<&str> = configured.keys.keys().map(String::as_str).collect();
+            let mut listed_sorted = listed.clone();
+            listed_sorted.sort_unstable();
+            assert_eq!(written, listed_sorted, "{}", kind.name());
+            assert_eq!(kind.configure(&configured.keys).unwrap(), configured, "{}", kind.name());
+        }
+    }
+
+    /// A key of another kind is the configuration's error, naming it.
+    #[test]
+    fn a_foreign_key_is_refused_by_the_configuration() {
+        let registry = Registry::new();
+        let mut keys = toml::Table::new();
+        keys.insert("standoff".into(), toml::Value::Float(3.0));
+        let e = registry.get("online").unwrap().configure(&keys).unwrap_err();
+        assert!(e.message.contains("unknown field `standoff`"), "{e:?}");
+        keys.clear();
+        keys.insert("safe_distance".into(), toml::Value::String("far".into()));
+        let e = registry.get("bug").unwrap().configure(&keys).unwrap_err();
+        assert_eq!(e.path, "safe_distance");
+    }
 }

@@ -45,7 +45,7 @@ pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: 
     let world =
         world(experiment, cell, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
     let planner = &cell.planners[id.planner];
-    let safe = if planner.uses_safe_distance() { planner.online.safe_distance } else { f64::NEG_INFINITY };
+    let safe = planner.safe_distance().unwrap_or(f64::NEG_INFINITY);
     let range = cell.sensor.range;
     let (mut ticks, mut detections, mut frames) = (Vec::new(), Vec::new(), Vec::new());
     let mut next_frame = 0.0;

@@ -67,7 +67,7 @@ pub fn summary_csv(experiment: &Experiment, totals: &Totals) -> anyhow::Result<V
                 parameters.clone(),
                 planner.name.clone(),
                 Num(cell.vehicle.turn_radius).to_string(),
-                Num(if planner.uses_safe_distance() { planner.online.safe_distance } else { f64::NAN }).to_string(),
+                Num(planner.safe_distance().unwrap_or(f64::NAN)).to_string(),
                 g.count.to_string(),
                 g.successes.to_string(),
                 Num(g.success_rate()).to_string(),
@@ -97,7 +97,9 @@ fn cell_json(cell: &Cell) -> serde_json::Value {
     let planners: Vec<serde_json::Value> = cell
         .planners
         .iter()
-        .map(|p| serde_json::json!({ "name": p.name, "kind": p.description().name, "clearance": p.clearance }))
+        .map(
+            |p| serde_json::json!({ "name": p.name, "kind": p.description().name, "clearance": p.number("clearance") }),
+        )
         .collect();
     serde_json::json!({
         "sweep": cell.sweep,
@@ -115,6 +117,11 @@ fn cell_json(cell: &Cell) -> serde_json::Value {
 /// # Errors
 /// An I/O error.
 pub fn manifest(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow::Result<()> {
+    // The planners as resolved: each one's name, kind and every key of its kind
+    // (defaults written out), not only the keys the file gives.
+    let mut config = serde_json::to_value(&experiment.file)?;
+    config["planners"] =
+        serde_json::to_value(experiment.planners.iter().map(|p| p.resolved_table()).collect::<Vec<_>>())?;
     let source = experiment.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let value = serde_json::json!({
         "experiment": experiment.file.name,
@@ -126,7 +133,7 @@ pub fn manifest(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow
         "successes": totals.successes,
         "collisions": totals.collisions,
         "timeouts": totals.timeouts,
-        "config": experiment.file,
+        "config": config,
         "cells": experiment.cells.iter().map(cell_json).collect::<Vec<_>>(),
     });
     let mut text = serde_json::to_string_pretty(&value)?;

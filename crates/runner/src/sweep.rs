@@ -107,8 +107,8 @@ fn record(
 ) -> EpisodeRecord {
     let cell = &experiment.cells[episode.cell];
     let p = &cell.planners[episode.planner];
-    let online = |x: f64| Num(if p.is_online() { x } else { f64::NAN });
-    let safe = Num(if p.uses_safe_distance() { p.online.safe_distance } else { f64::NAN });
+    let estimator = p.estimator();
+    let safe = Num(p.safe_distance().unwrap_or(f64::NAN));
     let known_length = reference.map_or(f64::NAN, Path::length);
     let m = log.metrics;
     EpisodeRecord {
@@ -119,8 +119,8 @@ fn record(
         turn_radius: Num(cell.vehicle.turn_radius),
         safe_distance: safe,
         sensor_range: Num(cell.sensor.range),
-        r1: online(p.online.estimator.r1),
-        growth: online(p.online.estimator.growth),
+        r1: Num(estimator.map_or(f64::NAN, |e| e.r1)),
+        growth: Num(estimator.map_or(f64::NAN, |e| e.growth)),
         outcome: log.outcome,
         flown_length: Num(m.flown_length),
         known_length: Num(known_length),

@@ -226,7 +226,7 @@ impl FieldSpec {
     }
 }
 
-/// How a field's obstacles move (SPEC §1): each gets a speed uniform in `speed` and a
+/// How a field's obstacles move (design §2.3): each gets a speed uniform in `speed` and a
 /// heading uniform in `heading`, drawn in obstacle order from a generator of their
 /// own (the field's seed on a second stream), so that placement draws exactly what a
 /// static field draws, and a denser field of the same seed moves its first obstacles

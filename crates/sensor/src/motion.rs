@@ -1,5 +1,5 @@
 //! How an obstacle moves: not at all, at a constant velocity, or at a constant speed
-//! reflecting off the sides of a region (SPEC §1, §3.5).
+//! reflecting off the sides of a region (design §2.3, §10).
 //!
 //! A motion is an offset added to the obstacle's footprint as it was built (its
 //! position at time 0): piecewise linear in time, so that every query on a moving

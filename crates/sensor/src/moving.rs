@@ -1,5 +1,5 @@
 //! The distance between a moving obstacle and a vehicle flying a line or an arc over
-//! the same time: the swept check of SPEC §1 for moving obstacles.
+//! the same time: the swept check of design §2.4 for moving obstacles.
 //!
 //! In the obstacle's frame (its offset subtracted) the vehicle's motion over a stretch
 //! of constant obstacle velocity `u` is `p(τ) = q(v τ) − offset(t_a) − u τ`, with `q`

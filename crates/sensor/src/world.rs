@@ -321,7 +321,7 @@ impl World {
     }
 
     /// The obstacle a vehicle of `body_radius` metres flying `segment` collides with:
-    /// one closer than `body_radius + CONTACT_EPS` (SPEC §1: contact at exactly the body
+    /// one closer than `body_radius + CONTACT_EPS` (design §2.4: contact at exactly the body
     /// radius counts, decided by the tolerance, not by round-off). Exact for lines and
     /// arcs; no sampling.
     pub fn segment_collision(&self, segment: &Segment, body_radius: f64) -> Option<ObstacleId> {

@@ -134,7 +134,7 @@ impl Named for Outcome {
 
 crate::impl_named!(Outcome);
 
-/// The numbers of SPEC §5 for one episode: all deterministic (compute time is in
+/// The numbers of design §7.5 for one episode: all deterministic (compute time is in
 /// [`Timing`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
@@ -644,7 +644,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         let mut collided = false;
         let mut clearance = self.metrics.min_clearance;
         // One exact query per piece gives both the clearance and the collision; contact
-        // at exactly the body radius counts (SPEC §1). Moving obstacles are measured in
+        // at exactly the body radius counts (design §2.4). Moving obstacles are measured in
         // their frames over the piece's time; one that stays farther than the
         // clearance so far (and the contact distance) changes nothing and is not
         // refined.
@@ -702,8 +702,8 @@ impl<'w, P: Planner> Flight<'w, P> {
 }
 
 /// The turn the vehicle made while flying `path` from arc length `from` to `to`: the
-/// last arc flown in that stretch, even if a straight piece followed it (SPEC §3.3
-/// step 6); `None` if it flew only straight.
+/// last arc flown in that stretch, even if a straight piece followed it (design
+/// §6.7); `None` if it flew only straight.
 pub fn turn_flown(path: &Path, from: f64, to: f64) -> Option<Turn> {
     path.spans(from, to).filter_map(|(i, t0, t1)| span_turn(&path.segments()[i], t0, t1)).last()
 }

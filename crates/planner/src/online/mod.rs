@@ -1,7 +1,7 @@
-//! The paper's online planner (SPEC §3.3): detections within the safe distance build
+//! The paper's online planner (design §6): detections within the safe distance build
 //! an obstacle track, the track makes growing circle estimates, and each estimate
 //! that a detection falls outside triggers a replan around it with the known-map
-//! planner. With [`Prediction::ConstantVelocity`] (SPEC §3.5) each track also
+//! planner. With [`Prediction::ConstantVelocity`] (design §10) each track also
 //! estimates its obstacle's velocity (from range rates, or from the circles a fan's
 //! hits fit tick by tick; static when they fit no one moving obstacle:
 //! [`crate::velocity`]), the replan avoids the estimate where the path will pass it
@@ -13,7 +13,7 @@ use geometry::{Circle, DVec2, Path, Pose, Turn};
 
 use crate::describe::{self, Description, Key, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
-use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Sighting, TrackPoints, estimate, with_radius};
+use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Fit, Sighting, TrackPoints, estimate, with_radius};
 use crate::interface::{Decision, EventNote, PlanEvent};
 use crate::names::Named;
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
@@ -36,7 +36,7 @@ const TRACK_TIMEOUT: Key =
 const TRACK_GATE: Key =
     Key { name: "track_gate", unit: "m", what: "hits this far from the track start a new one (off when absent)" };
 
-/// The paper's planner (SPEC §3.3), and with `prediction` the predictive one.
+/// The paper's planner (design §6), and with `prediction` the predictive one.
 pub(crate) const ONLINE: Description = Description {
     name: "online",
     summary: "the paper's online planner: tracks, growing circle estimates, Dubins replans",
@@ -76,8 +76,126 @@ pub(crate) const FIXED: Description = Description {
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
 
+/// The `online` kind's keys as an experiment file writes them: [`OnlineConfig`] with
+/// the estimator's keys beside the others; a key a file leaves out takes
+/// [`OnlineConfig::default`]'s value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
+pub struct OnlineKeys {
+    /// `D_safe`, metres.
+    pub safe_distance: f64,
+    /// `R1`, metres.
+    pub r1: f64,
+    /// `R2 / R1`.
+    pub growth: f64,
+    /// `R_max`, metres.
+    pub r_max: f64,
+    /// The fit of a track's points.
+    pub fit: Fit,
+    /// Which estimates a replan avoids.
+    pub memory: Memory,
+    /// `T`, seconds.
+    pub track_timeout: f64,
+    /// Inflation of each estimate, metres.
+    pub clearance: f64,
+    /// The track gate, metres (off when absent).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub track_gate: Option<f64>,
+    /// Whether obstacles are predicted to move.
+    pub prediction: Prediction,
+}
+
+impl Default for OnlineKeys {
+    fn default() -> Self {
+        OnlineConfig::default().into()
+    }
+}
+
+impl From<OnlineConfig> for OnlineKeys {
+    fn from(c: OnlineConfig) -> Self {
+        let e = c.estimator;
+        OnlineKeys {
+            safe_distance: c.safe_distance,
+            r1: e.r1,
+            growth: e.growth,
+            r_max: e.r_max,
+            fit: e.fit,
+            memory: c.memory,
+            track_timeout: c.track_timeout,
+            clearance: c.clearance,
+            track_gate: c.track_gate,
+            prediction: c.prediction,
+        }
+    }
+}
+
+impl From<FixedKeys> for OnlineConfig {
+    fn from(k: FixedKeys) -> Self {
+        OnlineConfig {
+            estimator: EstimatorConfig { fit: k.fit, ..EstimatorConfig::fixed(k.r1) },
+            safe_distance: k.safe_distance,
+            track_timeout: k.track_timeout,
+            clearance: k.clearance,
+            memory: k.memory,
+            track_gate: k.track_gate,
+            prediction: Prediction::None,
+        }
+    }
+}
+
+impl From<OnlineKeys> for OnlineConfig {
+    fn from(k: OnlineKeys) -> Self {
+        OnlineConfig {
+            estimator: EstimatorConfig { r1: k.r1, growth: k.growth, r_max: k.r_max, fit: k.fit },
+            safe_distance: k.safe_distance,
+            track_timeout: k.track_timeout,
+            clearance: k.clearance,
+            memory: k.memory,
+            track_gate: k.track_gate,
+            prediction: k.prediction,
+        }
+    }
+}
+
+/// The `fixed` kind's keys: the online planner's without growth, `R_max` and
+/// prediction (every estimate has radius `r1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize), serde(default, deny_unknown_fields))]
+pub struct FixedKeys {
+    /// `D_safe`, metres.
+    pub safe_distance: f64,
+    /// Every estimate's radius, metres.
+    pub r1: f64,
+    /// The fit of a track's points (its centre; the radius stays `r1`).
+    pub fit: Fit,
+    /// Which estimates a replan avoids.
+    pub memory: Memory,
+    /// `T`, seconds.
+    pub track_timeout: f64,
+    /// Inflation of each estimate, metres.
+    pub clearance: f64,
+    /// The track gate, metres (off when absent).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub track_gate: Option<f64>,
+}
+
+impl Default for FixedKeys {
+    fn default() -> Self {
+        let k = OnlineKeys::default();
+        FixedKeys {
+            safe_distance: k.safe_distance,
+            r1: k.r1,
+            fit: k.fit,
+            memory: k.memory,
+            track_timeout: k.track_timeout,
+            clearance: k.clearance,
+            track_gate: k.track_gate,
+        }
+    }
+}
+
 /// An estimate's centre counts as on the heading line when the sine of its bearing
-/// from the heading is below this (SPEC §3.3 step 6): there the side it lies on is
+/// from the heading is below this (design §6.7): there the side it lies on is
 /// round-off, and the last tick's turn decides instead.
 pub const ON_HEADING_SIN: f64 = 1e-3;
 
@@ -108,7 +226,7 @@ impl Named for Memory {
 
 crate::impl_named!(Memory);
 
-/// Whether the online planner predicts where obstacles will be (SPEC §3.5).
+/// Whether the online planner predicts where obstacles will be (design §10).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Prediction {
     /// Obstacles are static (the paper).
@@ -144,7 +262,7 @@ pub const VELOCITY_REPLAN: f64 = 0.25;
 /// with their age; and a fan's track would make every replan cost its length).
 pub const PREDICTION_WINDOW: usize = 256;
 
-/// The online planner's parameters. Defaults are SPEC §3.3's.
+/// The online planner's parameters. Defaults are design §6.1's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnlineConfig {
     /// The estimator.

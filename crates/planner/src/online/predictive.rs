@@ -1,4 +1,4 @@
-//! What `prediction = "constant_velocity"` (SPEC §3.5) adds to the paper's planner: a
+//! What `prediction = "constant_velocity"` (design §10) adds to the paper's planner: a
 //! velocity for the active track (from its range rates, else from the centres of the
 //! circles each tick's hits fit), its estimate moved to where the track's points are
 //! now, a replan when that velocity moves by more than [`VELOCITY_REPLAN`], and plans

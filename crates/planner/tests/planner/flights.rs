@@ -29,7 +29,7 @@ fn goal() -> Pose {
     Pose::new(120.0, 0.0, 0.0)
 }
 
-/// Flies step by step, asserting the invariants of SPEC §3.3 step 4 at every replan:
+/// Flies step by step, asserting the invariants of design §6.4 and §6.5 at every replan:
 /// the estimate contains every point of its track; the vehicle is outside every
 /// avoidance circle it plans around; the goal guard holds.
 fn fly_checked(world: &World, config: FlightConfig) -> FlightLog {
@@ -185,7 +185,7 @@ fn last_turn_is_the_last_arc_of_the_tick_not_its_last_piece() {
     // Regression: the step-6 tie-break read "the last tick's turn" from the tick's last
     // piece only. A tick of 0.07 m of left arc then 0.03 m of line read as straight,
     // the tie went left, and the vehicle turned into the obstacle it had just swept
-    // its ray onto. SPEC §3.3 step 6: the last arc flown within the tick.
+    // its ray onto. Design §6.7: the last arc flown within the tick.
     let path = arc_then_line();
     assert_eq!(planner::turn_flown(&path, 0.0, 0.1), Some(Turn::Left));
     assert_eq!(planner::turn_flown(&path, 0.0, 0.05), Some(Turn::Left));
@@ -212,7 +212,7 @@ fn riding_an_inflated_circle_at_exactly_the_body_radius_is_a_collision() {
     // Regression (issue 14): a collision was `distance < body_radius.max(CONTACT_EPS)`,
     // so a path exactly at the body radius (the known-map planner with clearance equal
     // to the body radius hugs its avoidance circle) was decided by round-off: 4 such
-    // episodes succeeded and 4 collided in an audit. SPEC §1: contact counts, compared
+    // episodes succeeded and 4 collided in an audit. Design §2.4: contact counts, compared
     // against body_radius + CONTACT_EPS.
     let world = World::new(vec![Obstacle::circle(DVec2::new(60.0, 0.0), 8.0).unwrap()]);
     let flight = |clearance: f64| {

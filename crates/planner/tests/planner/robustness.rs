@@ -89,7 +89,7 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         max_time: Some((10.0 * straight).min(3000.0 / sensor_rate)),
         stepping: Default::default(),
     };
-    // Moving fields (SPEC §1): a third of the episodes, from still to three times the
+    // Moving fields (design §2.3): a third of the episodes, from still to three times the
     // vehicle's speed, linear or bouncing off the region, some with range rates; and
     // now and then the direct planner, vo or the predictive online planner.
     let (world, config) = if rng.random_bool(0.3) {

@@ -23,8 +23,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::keys::{Metric, SweepKey, SweepValue, ValueKind};
-use crate::registry::Registry;
-use planner::describe::CustomChoice;
+use crate::registry::{Configured, Registered, Registry};
 
 mod locate;
 mod resolve;
@@ -92,81 +91,89 @@ pub struct Cell {
     pub planners: Vec<ResolvedPlanner>,
 }
 
-/// A planner with every value known.
+/// A planner of the experiment as the file gives it: its name, its kind, the
+/// runner's keys (label and sensor) and its own keys as written, before any sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSpec {
+    /// Label.
+    pub name: String,
+    /// Its kind.
+    pub kind: Registered,
+    /// The runner's keys as written.
+    pub common: PlannerCommon,
+    /// Its own keys as written.
+    pub keys: toml::Table,
+    /// Its own keys read into its configuration (every key written out).
+    pub base: Configured,
+}
+
+impl PlannerSpec {
+    /// Its whole table as the manifest records it: the runner's keys as written, the
+    /// name and kind, and every key of its configuration (defaults included).
+    pub fn resolved_table(&self) -> toml::Table {
+        let mut table = toml::Table::try_from(&self.common).unwrap_or_default();
+        table.insert("name".into(), self.name.clone().into());
+        table.insert("kind".into(), self.kind.name().into());
+        table.extend(self.base.keys.clone());
+        table
+    }
+}
+
+/// A planner of one cell, every value known.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedPlanner {
     /// Label.
     pub name: String,
-    /// Kind.
-    pub kind: PlannerKind,
-    /// For the online and fixed planners (its safe distance also serves `bug` and
-    /// `grid`).
-    pub online: OnlineConfig,
-    /// Clearance (all kinds).
-    pub clearance: f64,
-    /// `bug`'s standoff, metres.
-    pub standoff: f64,
-    /// `grid`'s and `known_grid`'s cell size, metres, and search node limit.
-    pub grid: (f64, usize),
+    /// Its kind.
+    pub kind: Registered,
     /// The planner's own sensor rays and fan width, if it overrides the sensor's.
     pub fan: (Option<u32>, Option<f64>),
     /// Whether its sensor reports range rates, if it overrides the sensor's.
     pub range_rate: Option<bool>,
-    /// `vo`'s horizon, memory and grouping gap (seconds, seconds, metres).
-    pub vo: (f64, f64, f64),
-    /// A registered kind's configured planner ([`PlannerKind::Custom`]).
-    pub custom: Option<planner::describe::CustomChoice>,
+    /// Its configuration in this cell (with the cell's swept keys).
+    pub configured: Configured,
 }
 
 impl ResolvedPlanner {
     /// The flight configuration's planner.
-    pub fn choice(&self) -> PlannerChoice {
-        let grid = planner::GridConfig {
-            resolution: self.grid.0,
-            clearance: self.clearance,
-            safe_distance: self.online.safe_distance,
-            search: planner::HybridConfig { node_limit: self.grid.1, ..planner::HybridConfig::default() },
-        };
-        match self.kind {
-            PlannerKind::Custom => {
-                PlannerChoice::Custom(self.custom.clone().expect("a custom kind is configured when it is loaded"))
-            }
-            PlannerKind::Known => PlannerChoice::Known { clearance: self.clearance },
-            PlannerKind::Online | PlannerKind::Fixed => PlannerChoice::Online(self.online),
-            PlannerKind::Bug => PlannerChoice::Bug(planner::BugConfig {
-                safe_distance: self.online.safe_distance,
-                standoff: self.standoff,
-            }),
-            PlannerKind::Grid => PlannerChoice::Grid(grid),
-            PlannerKind::KnownGrid => PlannerChoice::KnownGrid(grid),
-            PlannerKind::Direct => PlannerChoice::Direct,
-            PlannerKind::Vo => PlannerChoice::Vo(planner::VoConfig {
-                safe_distance: self.online.safe_distance,
-                clearance: self.clearance,
-                horizon: self.vo.0,
-                remember: self.vo.1,
-                gap: self.vo.2,
-            }),
+    pub fn choice(&self) -> &PlannerChoice {
+        &self.configured.choice
+    }
+
+    /// The estimator of the paper's planner or its fixed-radius baseline (`R1`, the
+    /// growth); `None` for other kinds.
+    pub fn estimator(&self) -> Option<EstimatorConfig> {
+        match self.choice() {
+            PlannerChoice::Online(c) => Some(c.estimator),
+            _ => None,
         }
     }
 
-    /// Whether it is the paper's planner or its fixed-radius baseline (and so has R1 and
-    /// a growth).
-    pub fn is_online(&self) -> bool {
-        matches!(self.kind, PlannerKind::Online | PlannerKind::Fixed)
+    /// Its number-valued key `key` in this cell, if its kind takes it.
+    pub fn number(&self, key: &str) -> Option<f64> {
+        match self.configured.keys.get(key)? {
+            toml::Value::Float(x) => Some(*x),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
     }
 
-    /// Whether it senses with a safe distance (every kind but the map-knowing ones and
-    /// `direct`; a registered kind when it takes the key).
-    pub fn uses_safe_distance(&self) -> bool {
-        self.description().key("safe_distance").is_some()
+    /// Its safe distance, if its kind senses with one.
+    pub fn safe_distance(&self) -> Option<f64> {
+        self.number("safe_distance")
     }
 
-    /// Its kind's description (a registered kind's own).
+    /// Its kind's description.
     pub fn description(&self) -> &'static planner::describe::Description {
-        match &self.custom {
-            Some(c) => c.description(),
-            None => self.kind.description().expect("a built-in kind is described"),
+        self.kind.description
+    }
+
+    /// Whether it reads range rates with this configuration: `vo` always, the online
+    /// planner when it predicts, another kind when its description says it can.
+    pub fn reads_range_rates(&self) -> bool {
+        match self.choice() {
+            PlannerChoice::Online(c) => c.prediction == Prediction::ConstantVelocity,
+            _ => self.description().needs.range_rates,
         }
     }
 }
@@ -186,16 +193,16 @@ impl Cell {
             vehicle: self.vehicle,
             sensor,
             sensor_rate: self.sensor_rate,
-            planner: self.planners[p].choice(),
+            planner: self.planners[p].choice().clone(),
             max_time: self.max_time,
             stepping: Default::default(),
         }
     }
 
     /// The clearance the known-map reference path of this cell uses: the first
-    /// planner's.
+    /// planner's that has one (the online planner's default if none has).
     pub fn reference_clearance(&self) -> f64 {
-        self.planners.first().map_or(OnlineConfig::default().clearance, |p| p.clearance)
+        self.planners.iter().find_map(|p| p.number("clearance")).unwrap_or(OnlineConfig::default().clearance)
     }
 
     /// The value `key` has in this cell, if its sweep sets it.
@@ -251,6 +258,8 @@ pub struct Experiment {
     pub source: String,
     /// The file as parsed (for the manifest).
     pub file: ExperimentFile,
+    /// The planners, in the file's order.
+    pub planners: Vec<PlannerSpec>,
     /// Every cell, in order.
     pub cells: Vec<Cell>,
     /// The fixed obstacles.
@@ -391,8 +400,8 @@ impl Experiment {
             field: Some(field.to_string()),
             message,
         };
-        let customs = check_planner_keys(&file, &locator, registry, &fail)?;
-        let mut experiment = resolve(file, customs, &fail)?;
+        let planners = planner_specs(&file, &locator, registry, &fail)?;
+        let mut experiment = resolve(file, planners, &fail)?;
         experiment.path = path.to_path_buf();
         experiment.source = text.to_string();
         Ok(experiment)
@@ -406,16 +415,11 @@ impl Experiment {
 
     /// The index of the planner called `name`.
     pub fn planner_index(&self, name: &str) -> Option<usize> {
-        self.file.planners.iter().enumerate().find(|(_, p)| planner_name(p) == name).map(|(i, _)| i)
+        self.planners.iter().position(|p| p.name == name)
     }
 
     /// Every planner's name, in order.
     pub fn planner_names(&self) -> Vec<String> {
-        self.file.planners.iter().map(planner_name).collect()
+        self.planners.iter().map(|p| p.name.clone()).collect()
     }
-}
-
-/// A planner entry's label: its name, or its kind.
-pub(super) fn planner_name(p: &PlannerFile) -> String {
-    p.name.clone().unwrap_or_else(|| p.kind.name().to_string())
 }

@@ -51,17 +51,17 @@ pub(super) fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::Senso
 
 pub(super) fn resolve(
     file: ExperimentFile,
-    customs: Vec<Option<CustomChoice>>,
+    planners: Vec<PlannerSpec>,
     fail: &Fail<'_>,
 ) -> Result<Experiment, ExperimentError> {
-    check_top(&file, &customs, fail)?;
+    check_top(&file, &planners, fail)?;
     let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
     let (obstacles, motions) = obstacles(&file.scene, fail)?;
     let (field, field_motion) = field(&file.scene, start, goal, fail)?;
-    let cells = cells(&file, &customs, fail)?;
+    let cells = cells(&file, &planners, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
     let moving = moves(&motions, field_motion, &cells);
@@ -70,6 +70,7 @@ pub(super) fn resolve(
         path: PathBuf::new(),
         source: String::new(),
         file,
+        planners,
         cells,
         obstacles,
         start,
@@ -81,8 +82,8 @@ pub(super) fn resolve(
         stepping: planner::Stepping::default(),
     };
     if experiment.is_moving() {
-        for (i, p) in experiment.file.planners.iter().enumerate() {
-            if !experiment.cells[0].planners[i].description().needs.moving {
+        for (i, p) in experiment.planners.iter().enumerate() {
+            if !p.kind.description.needs.moving {
                 return Err(fail(
                     &format!("planners[{i}].kind"),
                     format!(
@@ -165,44 +166,41 @@ pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> 
     Ok(())
 }
 
-/// Every key written in a planner's table is one its kind takes
-/// ([`planner::describe::Description`]): a key of another kind is refused, naming its
-/// line, the kinds it belongs to and the keys this kind takes. (The file's schema has
-/// already refused keys of no kind at all.)
-///
-/// Returns each planner's configured planner if it is of a registered kind (its
-/// `params` table read into its configuration).
-pub(super) fn check_planner_keys(
+/// Reads every planner's table: the runner's keys ([`PlannerCommon`]), its kind (a
+/// kind of `registry`), and its own keys into the kind's configuration. A key its kind
+/// does not take is refused, naming its line, the kinds it belongs to and the keys this
+/// kind takes; a bad value names its line and key.
+pub(super) fn planner_specs(
     file: &ExperimentFile,
     locator: &Locator<'_>,
     registry: &Registry,
     fail: &Fail<'_>,
-) -> Result<Vec<Option<CustomChoice>>, ExperimentError> {
-    let mut customs = Vec::with_capacity(file.planners.len());
-    for (i, p) in file.planners.iter().enumerate() {
+) -> Result<Vec<PlannerSpec>, ExperimentError> {
+    let mut specs = Vec::with_capacity(file.planners.len());
+    for (i, table) in file.planners.iter().enumerate() {
         let at = format!("planners[{i}]");
-        let registered = match &p.kind {
-            KindName::Builtin(_) => None,
-            KindName::Other(name) => Some(registry.get(name).ok_or_else(|| {
-                let known: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).chain(registry.names()).collect();
-                fail(
-                    &format!("{at}.kind"),
-                    format!("unknown planner kind {name:?}: expected one of {}", known.join(", ")),
-                )
-            })?),
+        let key_error = |e: crate::registry::KeyError| {
+            fail(&if e.path.is_empty() { at.clone() } else { format!("{at}.{}", e.path) }, e.message)
         };
-        let d = match registered {
-            Some(r) => r.description,
-            None => p.kind.builtin().description().expect("a built-in kind is described"),
-        };
-        for key in locator.keys(&at) {
-            if d.key(key).is_some() || (key == "params" && registered.is_some()) {
-                continue;
-            }
-            let owners: Vec<String> = planner::describe::kinds_taking(key).map(|k| format!("{k:?}")).collect();
+        let (mut common, mut keys) = (toml::Table::new(), toml::Table::new());
+        for (k, v) in table {
+            let side = if PlannerCommon::KEYS.contains(&k.as_str()) { &mut common } else { &mut keys };
+            side.insert(k.clone(), v.clone());
+        }
+        let common: PlannerCommon = serde_path_to_error::deserialize(toml::Value::Table(common))
+            .map_err(|e| crate::registry::KeyError { path: e.path().to_string(), message: e.into_inner().to_string() })
+            .map_err(key_error)?;
+        let name = common.kind.as_deref().unwrap_or("online");
+        let kind = *registry.get(name).ok_or_else(|| {
+            let known: Vec<&str> = registry.names().collect();
+            fail(&format!("{at}.kind"), format!("unknown planner kind {name:?}: expected one of {}", known.join(", ")))
+        })?;
+        let d = kind.description;
+        if let Some(key) = locator.keys(&at).into_iter().find(|key| d.key(key).is_none()) {
+            let owners: Vec<String> = registry.kinds_taking(key).map(|k| format!("{k:?}")).collect();
             let takes: Vec<&str> = d.key_names().collect();
             let whose = if owners.is_empty() {
-                "params is only for a registered kind's own configuration".to_string()
+                format!("{key} is not a key of any planner kind")
             } else {
                 format!("{key} is a key of kind {}", owners.join(" and "))
             };
@@ -211,13 +209,11 @@ pub(super) fn check_planner_keys(
                 format!("{whose}, not of kind {:?}, which takes: {}", d.name, takes.join(", ")),
             ));
         }
-        let custom = registered.map(|r| r.configure(p.params.as_ref())).transpose().map_err(|e| {
-            let path = if e.path.is_empty() { format!("{at}.params") } else { format!("{at}.params.{}", e.path) };
-            fail(&path, e.message)
-        })?;
-        customs.push(custom);
+        let base = kind.configure(&keys).map_err(key_error)?;
+        let name = common.name.clone().unwrap_or_else(|| kind.name().to_string());
+        specs.push(PlannerSpec { name, kind, common, keys, base });
     }
-    Ok(customs)
+    Ok(specs)
 }
 
 /// Whether any obstacle moves in some cell: a fixed or field velocity, or a swept
@@ -229,10 +225,10 @@ pub(super) fn moves(motions: &[MotionSpec], field: Option<FieldMotion>, cells: &
         || (field.is_some() && swept)
 }
 
-/// The name, the seeds and the planner names.
+/// The name, the seeds, the planners' range rates and names.
 pub(super) fn check_top(
     file: &ExperimentFile,
-    customs: &[Option<CustomChoice>],
+    planners: &[PlannerSpec],
     fail: &Fail<'_>,
 ) -> Result<(), ExperimentError> {
     if file.name.trim().is_empty() || file.name.contains(['/', '\\']) || file.name.starts_with('.') {
@@ -242,46 +238,54 @@ pub(super) fn check_top(
         return Err(fail("seeds", "the seed range is empty: count must be at least 1".into()));
     }
     file.seeds.start.checked_add(file.seeds.count).ok_or_else(|| fail("seeds", "start + count overflows".into()))?;
-    if file.planners.is_empty() {
+    if planners.is_empty() {
         return Err(fail("planners", "at least one planner is needed".into()));
     }
-    for (i, (p, custom)) in file.planners.iter().zip(customs).enumerate() {
-        // What the kind says (`prediction` on another kind is a foreign key:
-        // `check_planner_keys`); the online planner reads them only when it predicts.
-        let description = custom.as_ref().map_or_else(
-            || p.kind.builtin().description().expect("a built-in kind is described"),
-            CustomChoice::description,
-        );
-        let predicts = description.needs.range_rates
-            && (p.kind != PlannerKind::Online || p.prediction == Some(Prediction::ConstantVelocity));
-        if p.range_rate.unwrap_or(file.sensor.range_rate) && !predicts {
-            let at =
-                if p.range_rate.is_some() { format!("planners[{i}].range_rate") } else { "sensor.range_rate".into() };
+    for (i, p) in planners.iter().enumerate() {
+        if p.common.range_rate.unwrap_or(file.sensor.range_rate) && !resolved(p, &p.base).reads_range_rates() {
+            let at = if p.common.range_rate.is_some() {
+                format!("planners[{i}].range_rate")
+            } else {
+                "sensor.range_rate".into()
+            };
+            let readers: Vec<&str> =
+                planner::describe::DESCRIPTIONS.iter().filter(|d| d.needs.range_rates).map(|d| d.name).collect();
             return Err(fail(
                 &at,
                 format!(
-                    "planner {:?} cannot use range rates: only kind \"vo\" and kind \"online\" with \
-                     prediction = \"constant_velocity\" read them (set range_rate on those planners, or \
-                     range_rate = false on this one)",
-                    planner_name(p)
+                    "planner {:?} cannot use range rates: only kinds {} read them (\"online\" with \
+                     prediction = \"constant_velocity\"; set range_rate on those planners, or range_rate = \
+                     false on this one)",
+                    p.name,
+                    readers.join(" and ")
                 ),
             ));
         }
     }
     let mut names = std::collections::HashSet::new();
-    for (i, p) in file.planners.iter().enumerate() {
-        let name = planner_name(p);
-        if !names.insert(name.clone()) {
-            return Err(fail(&format!("planners[{i}].name"), format!("planner name {name:?} is used twice")));
+    for (i, p) in planners.iter().enumerate() {
+        if !names.insert(p.name.clone()) {
+            return Err(fail(&format!("planners[{i}].name"), format!("planner name {:?} is used twice", p.name)));
         }
     }
     for r in &file.references {
         if !names.contains(r) {
-            let have: Vec<String> = file.planners.iter().map(planner_name).collect();
+            let have: Vec<&str> = planners.iter().map(|p| p.name.as_str()).collect();
             return Err(fail("references", format!("no planner named {r:?} (have: {})", have.join(", "))));
         }
     }
     Ok(())
+}
+
+/// Planner `p` of a cell with `configured` as its configuration.
+pub(super) fn resolved(p: &PlannerSpec, configured: &Configured) -> ResolvedPlanner {
+    ResolvedPlanner {
+        name: p.name.clone(),
+        kind: p.kind,
+        fan: (p.common.rays, p.common.field_of_view),
+        range_rate: p.common.range_rate,
+        configured: configured.clone(),
+    }
 }
 
 /// The motion keys of fixed obstacle `i`.
@@ -423,46 +427,9 @@ pub(super) fn field(
 }
 
 /// The cell every sweep starts from: the file's base values.
-pub(super) fn base_cell(file: &ExperimentFile, customs: &[Option<CustomChoice>]) -> Cell {
+pub(super) fn base_cell(file: &ExperimentFile, planners: &[PlannerSpec]) -> Cell {
     let (v, s) = (file.vehicle, file.sensor);
-    let planners = file
-        .planners
-        .iter()
-        .zip(customs)
-        .map(|(p, custom)| {
-            let estimator = match p.kind.builtin() {
-                PlannerKind::Fixed => EstimatorConfig { fit: p.fit, ..EstimatorConfig::fixed(p.r1) },
-                _ => EstimatorConfig { r1: p.r1, growth: p.growth, r_max: p.r_max, fit: p.fit },
-            };
-            let online = OnlineConfig {
-                estimator,
-                safe_distance: p.safe_distance,
-                track_timeout: p.track_timeout,
-                clearance: p.clearance,
-                memory: p.memory,
-                track_gate: p.track_gate,
-                prediction: p.prediction.unwrap_or_default(),
-            };
-            ResolvedPlanner {
-                name: planner_name(p),
-                kind: p.kind.builtin(),
-                online,
-                clearance: p.clearance,
-                standoff: p.standoff.unwrap_or(planner::BugConfig::default().standoff),
-                grid: (
-                    p.resolution.unwrap_or(planner::GridConfig::default().resolution),
-                    p.node_limit.unwrap_or(planner::HybridConfig::default().node_limit),
-                ),
-                fan: (p.rays, p.field_of_view),
-                range_rate: p.range_rate,
-                vo: {
-                    let d = planner::VoConfig::default();
-                    (p.horizon.unwrap_or(d.horizon), p.remember.unwrap_or(d.remember), p.gap.unwrap_or(d.gap))
-                },
-                custom: custom.clone(),
-            }
-        })
-        .collect();
+    let planners = planners.iter().map(|p| resolved(p, &p.base)).collect();
     Cell {
         sweep: "base".into(),
         set: Vec::new(),
@@ -488,10 +455,10 @@ pub(super) fn base_cell(file: &ExperimentFile, customs: &[Option<CustomChoice>])
 /// Expands the sweeps into cells and validates each.
 pub(super) fn cells(
     file: &ExperimentFile,
-    customs: &[Option<CustomChoice>],
+    planners: &[PlannerSpec],
     fail: &Fail<'_>,
 ) -> Result<Vec<Cell>, ExperimentError> {
-    let base = base_cell(file, customs);
+    let base = base_cell(file, planners);
     let default_sweep = [SweepFile { name: "base".into(), ..SweepFile::default() }];
     let sweeps = if file.sweep.is_empty() { &default_sweep[..] } else { &file.sweep[..] };
     let mut out = Vec::new();
@@ -533,15 +500,42 @@ pub(super) fn cells(
                 key.apply(&values[j], &mut cell);
                 cell.set.push((*key, values[j]));
             }
-            validate_cell(
-                &cell,
-                |key| format!("sweep[{si}].{key}[{}]", chosen[axes.iter().position(|(k, _)| *k == key).unwrap_or(0)]),
-                fail,
-            )?;
+            let swept = |key: SweepKey| {
+                format!("sweep[{si}].{key}[{}]", chosen[axes.iter().position(|(k, _)| *k == key).unwrap_or(0)])
+            };
+            configure_planners(&mut cell, planners, &swept, fail)?;
+            validate_cell(&cell, swept, fail)?;
             out.push(cell);
         }
     }
     Ok(out)
+}
+
+/// Each planner's configuration in `cell`: its own keys as written, with the value
+/// `cell` gives each swept planner key its kind takes (a kind that does not take a
+/// swept key is flown as written: sweeping `r1` leaves `bug` alone).
+pub(super) fn configure_planners(
+    cell: &mut Cell,
+    planners: &[PlannerSpec],
+    swept: &dyn Fn(SweepKey) -> String,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    for (p, spec) in cell.planners.iter_mut().zip(planners) {
+        let mut keys = spec.keys.clone();
+        let mut changed = None;
+        for (key, value) in &cell.set {
+            if key.is_planner_key() && spec.kind.description.key(key.name()).is_some() {
+                keys.insert(key.name().to_string(), value.to_toml());
+                changed = Some(*key);
+            }
+        }
+        let Some(last) = changed else { continue };
+        p.configured = spec.kind.configure(&keys).map_err(|e| {
+            let at = cell.set.iter().map(|(k, _)| *k).find(|k| k.name() == e.path).unwrap_or(last);
+            fail(&swept(at), e.message)
+        })?;
+    }
+    Ok(())
 }
 
 /// A field count must be a whole number within the sensor crate's limit, for a file
@@ -620,7 +614,8 @@ pub(super) fn plot(
     if p.file.is_empty() || p.file.contains(['/', '\\']) || p.file.starts_with('.') || !p.file.ends_with(".png") {
         return Err(fail(&at("file"), format!("must be a plain file name ending in .png, got {:?}", p.file)));
     }
-    let names: Vec<String> = file.planners.iter().map(planner_name).collect();
+    let names: Vec<String> =
+        cells.first().map(|c| c.planners.iter().map(|p| p.name.clone()).collect()).unwrap_or_default();
     let planners = match &p.planners {
         None => (0..names.len()).collect(),
         Some(wanted) => wanted

@@ -91,7 +91,7 @@ pub struct ExperimentFile {
     pub sensor: SensorFile,
     /// The planners, each flown on every cell and seed.
     #[serde(default = "default_planners")]
-    pub planners: Vec<PlannerFile>,
+    pub planners: Vec<PlannerTable>,
     /// Time limit per episode, seconds (default: ten times the straight-line time).
     pub max_time: Option<f64>,
     /// The sweeps; none means one cell with the base configuration.
@@ -107,8 +107,9 @@ pub struct ExperimentFile {
     pub references: Vec<String>,
 }
 
-pub(super) fn default_planners() -> Vec<PlannerFile> {
-    vec![PlannerFile::default()]
+/// One planner of the default kind with the default keys.
+pub(super) fn default_planners() -> Vec<PlannerTable> {
+    vec![PlannerTable::new()]
 }
 
 /// `seeds = { start = 0, count = 50 }`.
@@ -438,212 +439,36 @@ impl Default for SensorFile {
     }
 }
 
-/// Which planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PlannerKind {
-    /// The paper's online planner.
-    Online,
-    /// Online with one fixed radius (`r1`) for every estimate.
-    Fixed,
-    /// The known-map planner on the true obstacles.
-    Known,
-    /// Boundary following (needs a fan).
-    Bug,
-    /// Occupancy grid and hybrid A*.
-    Grid,
-    /// Hybrid A* on the true map (a second reference).
-    KnownGrid,
-    /// The obstacle-free Dubins path, never replanned (the floor).
-    Direct,
-    /// Reactive velocity obstacles.
-    Vo,
-    /// A kind from outside the workspace ([`crate::registry::Registry`]; never parsed
-    /// by this name, not in [`Named::ALL`]).
-    Custom,
-}
+/// One `[[planners]]` table as written. Its `kind` decides which keys it may have;
+/// the keys are read into that kind's own configuration when the file is resolved
+/// ([`crate::registry`]), where each key's line is known.
+pub type PlannerTable = toml::Table;
 
-impl Named for PlannerKind {
-    const WHAT: &'static str = "planner kind";
-    const ALL: &'static [PlannerKind] = &[
-        PlannerKind::Online,
-        PlannerKind::Fixed,
-        PlannerKind::Known,
-        PlannerKind::Bug,
-        PlannerKind::Grid,
-        PlannerKind::KnownGrid,
-        PlannerKind::Direct,
-        PlannerKind::Vo,
-    ];
-
-    fn name(self) -> &'static str {
-        match self {
-            PlannerKind::Online => "online",
-            PlannerKind::Fixed => "fixed",
-            PlannerKind::Known => "known",
-            PlannerKind::Bug => "bug",
-            PlannerKind::Grid => "grid",
-            PlannerKind::KnownGrid => "known_grid",
-            PlannerKind::Direct => "direct",
-            PlannerKind::Vo => "vo",
-            PlannerKind::Custom => "custom",
-        }
-    }
-}
-
-planner::impl_named!(PlannerKind);
-
-impl PlannerKind {
-    /// What a built-in kind says of itself: its keys and needs (`None` for
-    /// [`PlannerKind::Custom`], whose description is its registered kind's).
-    pub fn description(self) -> Option<&'static planner::describe::Description> {
-        planner::describe::description(self.name())
-    }
-}
-
-/// A planner's `kind` as written: a built-in kind, or another name, which must be a
-/// registered kind ([`crate::registry::Registry`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum KindName {
-    /// A built-in kind.
-    Builtin(PlannerKind),
-    /// Any other name.
-    Other(String),
-}
-
-impl KindName {
-    /// The name as written.
-    pub fn name(&self) -> &str {
-        match self {
-            KindName::Builtin(k) => k.name(),
-            KindName::Other(s) => s,
-        }
-    }
-
-    /// The built-in kind, or [`PlannerKind::Custom`].
-    pub fn builtin(&self) -> PlannerKind {
-        match self {
-            KindName::Builtin(k) => *k,
-            KindName::Other(_) => PlannerKind::Custom,
-        }
-    }
-}
-
-impl PartialEq<PlannerKind> for KindName {
-    fn eq(&self, other: &PlannerKind) -> bool {
-        matches!(self, KindName::Builtin(k) if k == other)
-    }
-}
-
-impl Serialize for KindName {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.name())
-    }
-}
-
-impl<'de> Deserialize<'de> for KindName {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<KindName, D::Error> {
-        let name = String::deserialize(d)?;
-        Ok(match name.parse::<PlannerKind>() {
-            Ok(k) => KindName::Builtin(k),
-            Err(_) => KindName::Other(name),
-        })
-    }
-}
-
-/// One planner. A missing key takes its value from [`PlannerFile::default`] (SPEC
-/// §3.3's defaults).
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PlannerFile {
+/// The keys every planner of a kind that senses may give, read by the runner (the
+/// kind's own configuration never sees them): its label and the sensor it reads.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+pub struct PlannerCommon {
     /// Label in the CSV and legends (default: the kind).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// Which planner.
-    pub kind: KindName,
-    /// `D_safe`, metres.
-    pub safe_distance: f64,
-    /// `R1`, metres.
-    pub r1: f64,
-    /// `R2 / R1`.
-    pub growth: f64,
-    /// `R_max`, metres.
-    pub r_max: f64,
-    /// `none`, `circumcircle` or `least_squares`.
-    pub fit: Fit,
-    /// `current` or `all`.
-    pub memory: Memory,
-    /// `T`, seconds.
-    pub track_timeout: f64,
-    /// Inflation, metres.
-    pub clearance: f64,
-    /// Track gate, metres (off when absent).
-    pub track_gate: Option<f64>,
-    /// `bug`: the distance held to the boundary, metres (default 4).
+    /// Which planner (default `online`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub standoff: Option<f64>,
-    /// `grid`, `known_grid`: cell size, metres (default 0.5).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub resolution: Option<f64>,
-    /// `grid`, `known_grid`: poses one hybrid A* search may expand (default 4000).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub node_limit: Option<usize>,
+    pub kind: Option<String>,
     /// This planner's sensor rays, in place of `sensor.rays`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rays: Option<u32>,
     /// This planner's fan width, radians, in place of `sensor.field_of_view`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field_of_view: Option<f64>,
-    /// `online`: `none` (the paper) or `constant_velocity` (SPEC §3.5).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub prediction: Option<Prediction>,
     /// Whether this planner's sensor reports range rates, in place of
     /// `sensor.range_rate`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_rate: Option<bool>,
-    /// `vo`: the collision cones' time horizon, seconds (default 8).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub horizon: Option<f64>,
-    /// `vo`: how long an obstacle not seen again is remembered, seconds (default 1).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub remember: Option<f64>,
-    /// `vo`: neighbouring rays' hits closer than this are one obstacle, metres
-    /// (default 3).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gap: Option<f64>,
-    /// A registered kind's own configuration ([`crate::registry`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub params: Option<toml::Table>,
 }
 
-impl Default for PlannerFile {
-    /// The planner crate's defaults (SPEC §3.3), so they are written down once.
-    fn default() -> Self {
-        let online = OnlineConfig::default();
-        let estimator = online.estimator;
-        PlannerFile {
-            name: None,
-            kind: KindName::Builtin(PlannerKind::Online),
-            safe_distance: online.safe_distance,
-            r1: estimator.r1,
-            growth: estimator.growth,
-            r_max: estimator.r_max,
-            fit: estimator.fit,
-            memory: online.memory,
-            track_timeout: online.track_timeout,
-            clearance: online.clearance,
-            track_gate: online.track_gate,
-            standoff: None,
-            resolution: None,
-            node_limit: None,
-            rays: None,
-            field_of_view: None,
-            prediction: None,
-            range_rate: None,
-            horizon: None,
-            remember: None,
-            gap: None,
-            params: None,
-        }
-    }
+impl PlannerCommon {
+    /// The keys it reads, the rest of a planner's table going to its kind.
+    pub const KEYS: [&'static str; 5] = ["name", "kind", "rays", "field_of_view", "range_rate"];
 }
 
 /// One sweep: its name and the keys it sets, a list for a swept key. The keys are

@@ -198,9 +198,15 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
         ("negative range-rate noise", with("[sensor]\nrange_rate_noise = -1.0"), "sensor", true),
         ("negative vo horizon", with("[[planners]]\nkind = \"vo\"\nhorizon = -1.0"), "planners[0].horizon", true),
         (
-            "params on a built-in kind",
+            "a key of no kind",
             with("[[planners]]\nkind = \"online\"\n\n[planners.params]\nnear = 3.0"),
-            "planners[0].params`: params is only for a registered kind's own configuration",
+            "planners[0].params`: params is not a key of any planner kind, not of kind \"online\", which takes: name",
+            true,
+        ),
+        (
+            "a planner value of the wrong type",
+            with("[[planners]]\nkind = \"bug\"\nstandoff = \"wide\""),
+            "planners[0].standoff`: invalid type: string \"wide\", expected f64",
             true,
         ),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),

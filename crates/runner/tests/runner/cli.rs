@@ -170,15 +170,13 @@ fn dry_run_says_cell_or_cells() {
 /// `runner kinds` lists every kind an experiment file may name, with its keys.
 #[test]
 fn kinds_lists_every_kind_with_its_keys() {
-    use planner::Named;
     let o = runner().arg("kinds").output().unwrap();
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
-    for kind in runner::config::PlannerKind::ALL {
-        let d = kind.description().expect("a built-in kind is described");
-        assert_eq!(d.name, kind.name());
-        assert!(text.lines().any(|l| l.starts_with(&format!("{}: ", d.name))), "{} not listed", d.name);
+    let registry = runner::registry::Registry::new();
+    for kind in registry.kinds() {
+        assert!(text.lines().any(|l| l.starts_with(&format!("{}: ", kind.name()))), "{} not listed", kind.name());
     }
-    assert_eq!(planner::describe::DESCRIPTIONS.len(), runner::config::PlannerKind::ALL.len());
-    assert!(text.contains("  standoff (m): the distance held to the boundary"));
+    assert_eq!(planner::describe::DESCRIPTIONS.len(), registry.kinds().count());
+    assert!(text.contains("  standoff (m, default 4.0): the distance held to the boundary"), "{text}");
 }
