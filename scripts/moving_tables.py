@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Prints the README's moving-obstacle tables from the committed summaries: success
+"""Prints docs/results.md's moving-obstacle tables from the committed summaries: success
 rates per encounter and obstacle speed for the circle (results/moving/summary.csv)
 and the rectangle (results/moving_rectangle/summary.csv), and success rates with
-collision counts per traffic density (results/traffic/summary.csv).
+collision counts per traffic density (results/traffic/summary.csv). RESULTS=DIR reads
+DIR instead of results/. scripts/results_page.py writes them into docs/results.md.
 
     python3 scripts/moving_tables.py
 """
 import csv
+import os
 import sys
 from pathlib import Path
 
@@ -22,7 +24,7 @@ ENCOUNTERS = {
 
 
 def rows(name):
-    path = Path(__import__("os").environ.get("RESULTS", ROOT / "results")) / name / "summary.csv"
+    path = Path(os.environ.get("RESULTS", ROOT / "results")) / name / "summary.csv"
     try:
         with open(path, newline="") as f:
             return list(csv.DictReader(f))
@@ -47,37 +49,40 @@ def parameter(r, key):
 
 
 def encounters(name):
+    """The success-rate table's lines per encounter and obstacle speed (speed 0 left out)."""
     table = rows(name)
     planners = planners_of(table)
     cells = {}
     for r in table:
         key = (r["sweep"], float(parameter(r, "obstacle_speed")))
         cells.setdefault(key, {})[r["planner"]] = float(r["success_rate"])
-    print("| encounter | u (m/s) | " + " | ".join(planners) + " |")
-    print("|---|---|" + "---|" * len(planners))
+    lines = ["| encounter | u (m/s) | " + " | ".join(planners) + " |", "|---|---|" + "---|" * len(planners)]
     for sweep, label in ENCOUNTERS.items():
         for (s, u), rates in sorted(cells.items(), key=lambda kv: kv[0][1]):
             if s != sweep or u == 0.0:
                 continue
-            print(f"| {label} | {u:g} | " + " | ".join(f"{rates[p]:.2f}" for p in planners) + " |")
+            lines.append(f"| {label} | {u:g} | " + " | ".join(f"{rates[p]:.2f}" for p in planners) + " |")
+    return lines
 
 
-def traffic():
+def traffic(labels=None):
+    """The traffic table's lines; labels renames planners in the header ({name: label})."""
+    labels = labels or {}
     table = rows("traffic")
     planners = planners_of(table)
     cells = {}
     for r in table:
         n = int(parameter(r, "field_count"))
         cells.setdefault(n, {})[r["planner"]] = (float(r["success_rate"]), int(r["collisions"]))
-    print("| obstacles | " + " | ".join(planners) + " |")
-    print("|---|" + "---|" * len(planners))
+    lines = ["| obstacles | " + " | ".join(labels.get(p, p) for p in planners) + " |", "|---|" + "---|" * len(planners)]
     for n in sorted(cells):
-        print(f"| {n} | " + " | ".join(f"{s:.2f} ({c})" for s, c in (cells[n][p] for p in planners)) + " |")
+        lines.append(f"| {n} | " + " | ".join(f"{s:.2f} ({c})" for s, c in (cells[n][p] for p in planners)) + " |")
+    return lines
+
+
+def main():
+    print("\n\n".join("\n".join(t) for t in (encounters("moving"), encounters("moving_rectangle"), traffic())))
 
 
 if __name__ == "__main__":
-    encounters("moving")
-    print()
-    encounters("moving_rectangle")
-    print()
-    traffic()
+    main()

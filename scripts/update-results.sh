@@ -2,7 +2,8 @@
 # Regenerates results/ from every experiment under experiments/, on purpose: for a
 # change that is meant to move path lengths, replan counts or outcomes. Commit the new
 # results with a message that says why they moved. `runner check` compares against
-# what this writes.
+# what this writes. Then docs/results.md's generated tables are rewritten from the new
+# results (scripts/results_page.py).
 #
 #   scripts/update-results.sh            # every experiment
 #   scripts/update-results.sh fig6 fig8  # some
@@ -19,3 +20,5 @@ for n in "${names[@]}"; do
 done
 end=$(date +%s.%N)
 echo "regenerated ${#names[@]} experiments in $(echo "$end - $start" | bc) s"
+python3 scripts/results_page.py
+echo "rewrote docs/results.md's generated tables"

@@ -111,6 +111,49 @@ pub struct EventNote {
 ///
 /// A planner is made for one episode (it may keep any state) and must allocate nothing
 /// on ticks where it only keeps flying.
+///
+/// A planner that flies the obstacle-free Dubins path and never replans, flown by
+/// [`crate::Flight::with_planner`]:
+///
+/// ```
+/// use geometry::{DubinsPath, Pose};
+/// use planner::{Begin, Counters, Decision, Flight, FlightSetup, Observation, Outcome, Planner, Vehicle};
+/// use sensor::{SensorConfig, World};
+///
+/// struct Straight { turn_radius: f64 }
+///
+/// impl Planner for Straight {
+///     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
+///         match DubinsPath::shortest(start, goal, self.turn_radius) {
+///             Ok(path) => Begin::Follow(path.to_path()),
+///             Err(_) => Begin::NoPath,
+///         }
+///     }
+///     fn tick(&mut self, _: &Observation<'_>) -> Decision {
+///         Decision::Keep
+///     }
+///     fn counters(&self) -> Counters {
+///         Counters::default()
+///     }
+/// }
+///
+/// let world = World::new(Vec::new());
+/// let setup = FlightSetup {
+///     vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+///     sensor: SensorConfig::forward(30.0),
+///     sensor_rate: 20.0,
+///     max_time: None,
+///     stepping: Default::default(),
+/// };
+/// let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(40.0, 20.0, 1.0));
+/// let flight = Flight::with_planner(&world, start, goal, setup, Straight { turn_radius: 5.0 })?;
+/// let mut rng = rand::rngs::mock::StepRng::new(0, 1);
+/// let (log, _) = planner::fly_planner(flight, &mut rng, |_| {})?;
+/// assert_eq!(log.outcome, Outcome::Success);
+/// let shortest = DubinsPath::shortest(start, goal, 5.0)?.length();
+/// assert!((log.metrics.flown_length - shortest).abs() < 0.2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Planner {
     /// The first path, from `start` to `goal`.
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin;

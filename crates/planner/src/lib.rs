@@ -18,6 +18,31 @@
 //!   names no planner.
 //!
 //! This crate knows nothing of files or plots; the runner owns all I/O.
+//!
+//! The paper's planner past one unknown circle, with its one forward ray:
+//!
+//! ```
+//! use geometry::{DVec2, Pose};
+//! use planner::{FlightConfig, OnlineConfig, Outcome, PlannerChoice, Vehicle, fly};
+//! use rand::SeedableRng;
+//! use sensor::{Obstacle, SensorConfig, World};
+//!
+//! let world = World::new(vec![Obstacle::circle(DVec2::new(60.0, 1.0), 6.0)?]);
+//! let config = FlightConfig {
+//!     vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+//!     sensor: SensorConfig::forward(30.0),
+//!     sensor_rate: 20.0,
+//!     planner: PlannerChoice::Online(OnlineConfig::default()),
+//!     max_time: None,
+//!     stepping: Default::default(),
+//! };
+//! let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, 0.0, 0.0));
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+//! let log = fly(&world, start, goal, config, &mut rng)?;
+//! assert_eq!(log.outcome, Outcome::Success);
+//! assert!(log.metrics.replans >= 1 && log.metrics.flown_length > 120.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod bug;
 mod clear_run;

@@ -44,8 +44,8 @@ impl<'de> Deserialize<'de> for Num {
     }
 }
 
-/// One row of `episodes.csv`: the columns of design §12.1 in order, then ours. Every field is
-/// deterministic.
+/// One row of `episodes.csv`: the columns of design §12.1 in order, then ours. Every
+/// field is deterministic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
     /// The experiment's name.
@@ -58,13 +58,14 @@ pub struct EpisodeRecord {
     pub planner: String,
     /// `r`, metres.
     pub turn_radius: Num,
-    /// `D_safe`, metres (empty for the known-map planner).
+    /// `D_safe`, metres (empty for a kind without one: `known`, `known_grid`,
+    /// `direct`).
     pub safe_distance: Num,
     /// `D_sens`, metres.
     pub sensor_range: Num,
-    /// `R1`, metres (empty for the known-map planner).
+    /// `R1`, metres (empty for every kind but `online` and `fixed`).
     pub r1: Num,
-    /// `R2 / R1` (empty for the known-map planner).
+    /// `R2 / R1` (empty for every kind but `online` and `fixed`; 1 for `fixed`).
     pub growth: Num,
     /// How it ended.
     pub outcome: Outcome,

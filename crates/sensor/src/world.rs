@@ -45,6 +45,29 @@ pub struct RayHit {
 }
 
 /// The obstacles of an episode and how they move. Immutable once built.
+///
+/// Its queries are exact: which obstacle contains a point, how far the nearest one is,
+/// the first hit of a ray, and how close a line or arc passes.
+///
+/// ```
+/// use geometry::{DVec2, Line, Segment};
+/// use sensor::{Obstacle, World};
+///
+/// let world = World::new(vec![
+///     Obstacle::circle(DVec2::new(20.0, 0.0), 5.0)?,
+///     Obstacle::rectangle(DVec2::new(40.0, 10.0), 4.0, 2.0, 0.0)?,
+/// ]);
+/// assert!(world.containing(DVec2::new(21.0, 1.0)).is_some());
+/// let (_, clearance) = world.clearance(DVec2::new(0.0, 0.0)).unwrap();
+/// assert!((clearance - 15.0).abs() < 1e-12);
+/// let hit = world.cast_ray(DVec2::ZERO, DVec2::X, 100.0).unwrap();
+/// assert!((hit.distance - 15.0).abs() < 1e-12 && hit.normal == -DVec2::X);
+/// // A line 6 m beside the circle's centre passes 1 m from it.
+/// let line = Segment::Line(Line::between(DVec2::new(0.0, 6.0), DVec2::new(30.0, 6.0)).unwrap());
+/// let (_, pass) = world.segment_clearance(&line).unwrap();
+/// assert!((pass - 1.0).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct World {
     obstacles: Vec<Obstacle>,
     /// One per obstacle, or empty when none moves.

@@ -5,8 +5,9 @@
 //! sensor tick at a time; its motion is checked for collision as the exact swept lines
 //! and arcs, not sample points: each tick's piece ([`Stepping::Ticks`]), or windows of
 //! a planned segment checked once whole ([`Stepping::Events`], the default; the same
-//! episodes). Per-tick work allocates nothing: paths and log records are only
-//! allocated when the planner replans.
+//! episodes). Per-tick work allocates nothing: the log grows only when what the
+//! vehicle flies changes (a new path, a turn, a new steering), and a planner allocates
+//! only when it replans.
 
 use std::time::Instant;
 
@@ -114,7 +115,8 @@ pub enum Outcome {
     Success,
     /// Touched an obstacle (or came within the body radius).
     Collision,
-    /// Ran out of time (or, for the known-map planner, found no path at all).
+    /// Ran out of time, or the planner had no first path (`Begin::NoPath`: any
+    /// planner).
     Timeout,
 }
 
@@ -332,6 +334,40 @@ enum Mode {
 
 /// One episode, step by step, flown by planner `P` (any [`Planner`]; the built-in
 /// ones come boxed from [`crate::PlannerChoice`]).
+///
+/// Each [`Flight::step`] is one sensor tick: the vehicle flies `v / rate` metres of its
+/// current path, turn or steering, the motion is checked exactly against the world,
+/// and the planner reads the sensor and decides. Stepping by hand lets a caller watch
+/// every tick ([`Flight::last_tick`]):
+///
+/// ```
+/// use geometry::{DVec2, Pose};
+/// use planner::{Flight, FlightConfig, OnlineConfig, Outcome, PlannerChoice, Vehicle};
+/// use sensor::{Obstacle, SensorConfig, World};
+///
+/// let world = World::new(vec![Obstacle::circle(DVec2::new(40.0, 0.5), 4.0)?]);
+/// let config = FlightConfig {
+///     vehicle: Vehicle { speed: 2.0, turn_radius: 5.0, body_radius: 0.0 },
+///     sensor: SensorConfig::forward(30.0),
+///     sensor_rate: 20.0,
+///     planner: PlannerChoice::Online(OnlineConfig::default()),
+///     max_time: None,
+///     stepping: Default::default(),
+/// };
+/// let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(80.0, 0.0, 0.0));
+/// let mut flight = Flight::new(&world, start, goal, config)?;
+/// let mut rng = rand::rngs::mock::StepRng::new(0, 1);
+/// let mut closest = f64::INFINITY;
+/// let outcome = loop {
+///     if let Some(outcome) = flight.step(&mut rng) {
+///         break outcome;
+///     }
+///     closest = closest.min(flight.pose().position.distance(DVec2::new(40.0, 0.5)) - 4.0);
+/// };
+/// assert_eq!(outcome, Outcome::Success);
+/// assert!(closest > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Flight<'w, P: Planner> {
     world: &'w World,
     setup: FlightSetup,

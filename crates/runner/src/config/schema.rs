@@ -274,7 +274,7 @@ pub enum MotionKind {
     Bounce,
 }
 
-/// An obstacle's motion keys as written: velocity, motion, region.
+/// An obstacle's motion keys as written: velocity, motion, region, at.
 pub(super) type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>, Option<f64>);
 
 impl ObstacleFile {
