@@ -21,6 +21,8 @@ use planner::describe::{Description, Kind};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use crate::config::TableError;
+
 /// The planner kinds an experiment file may name.
 #[derive(Clone)]
 pub struct Registry {
@@ -33,7 +35,7 @@ pub struct Registry {
 pub struct Registered {
     /// What the kind says of itself.
     pub description: &'static Description,
-    parse: fn(&toml::Table) -> Result<Configured, KeyError>,
+    parse: fn(&toml::Table) -> Result<Configured, TableError>,
 }
 
 impl std::fmt::Debug for Registered {
@@ -58,16 +60,6 @@ pub struct Configured {
     pub choice: PlannerChoice,
     /// Every key of its configuration.
     pub keys: toml::Table,
-}
-
-/// Why a planner's keys were refused: which key (`gain`, `limits.max`; empty for the
-/// table itself) and why.
-#[derive(Debug, Clone, PartialEq)]
-pub struct KeyError {
-    /// The key's path inside the planner's table.
-    pub path: String,
-    /// What is wrong.
-    pub message: String,
 }
 
 impl Default for Registry {
@@ -136,23 +128,20 @@ impl Registered {
     /// [`crate::config::PlannerCommon::KEYS`]).
     ///
     /// # Errors
-    /// [`KeyError`]: a key its configuration does not have, or a bad value.
-    pub fn configure(&self, keys: &toml::Table) -> Result<Configured, KeyError> {
+    /// [`TableError`]: a key its configuration does not have, or a bad value (its path
+    /// `gain`, `limits.max`; empty for the table itself).
+    pub fn configure(&self, keys: &toml::Table) -> Result<Configured, TableError> {
         (self.parse)(keys)
     }
 }
 
-fn parse<K: Kind>(keys: &toml::Table) -> Result<Configured, KeyError>
+fn parse<K: Kind>(keys: &toml::Table) -> Result<Configured, TableError>
 where
     K::Config: DeserializeOwned + Serialize,
 {
-    let value = toml::Value::Table(keys.clone());
-    let config = serde_path_to_error::deserialize::<_, K::Config>(value).map_err(|e| {
-        let path = e.path().to_string();
-        KeyError { path: if path == "." { String::new() } else { path }, message: e.into_inner().to_string() }
-    })?;
+    let config: K::Config = crate::config::read_table(keys.clone())?;
     let keys = toml::Table::try_from(&config)
-        .map_err(|e| KeyError { path: String::new(), message: format!("cannot be written back: {e}") })?;
+        .map_err(|e| TableError { path: String::new(), message: format!("cannot be written back: {e}") })?;
     Ok(Configured { choice: K::choice(config), keys })
 }
 

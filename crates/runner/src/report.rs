@@ -120,6 +120,7 @@ pub fn manifest(experiment: &Experiment, totals: &Totals, file: &Path) -> anyhow
     // The planners as resolved: each one's name, kind and every key of its kind
     // (defaults written out), not only the keys the file gives.
     let mut config = serde_json::to_value(&experiment.file)?;
+    config["scene"]["obstacles"] = serde_json::to_value(&experiment.obstacle_files)?;
     config["planners"] =
         serde_json::to_value(experiment.planners.iter().map(|p| p.resolved_table()).collect::<Vec<_>>())?;
     let source = experiment.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();

@@ -260,6 +260,8 @@ pub struct Experiment {
     pub file: ExperimentFile,
     /// The planners, in the file's order.
     pub planners: Vec<PlannerSpec>,
+    /// The fixed obstacles as the file gives them, read.
+    pub obstacle_files: Vec<ObstacleFile>,
     /// Every cell, in order.
     pub cells: Vec<Cell>,
     /// The fixed obstacles.

@@ -35,17 +35,13 @@ pub(super) fn point(v: [f64; 2]) -> DVec2 {
 }
 
 pub(super) fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::SensorError> {
-    match o {
-        ObstacleFile::Circle { center, radius, .. } => Obstacle::circle(point(*center), *radius),
-        ObstacleFile::Rectangle { center, width, height, rotation, .. } => {
-            Obstacle::rectangle(point(*center), *width, *height, *rotation)
-        }
-        ObstacleFile::ConvexPolygon { vertices, .. } => {
-            Obstacle::convex_polygon(vertices.iter().map(|v| point(*v)).collect())
-        }
-        ObstacleFile::Polygon { vertices, .. } => Obstacle::polygon(vertices.iter().map(|v| point(*v)).collect()),
-        ObstacleFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
-        ObstacleFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+    match &o.shape {
+        ShapeFile::Circle(c) => Obstacle::circle(point(c.center), c.radius),
+        ShapeFile::Rectangle(r) => Obstacle::rectangle(point(r.center), r.width, r.height, r.rotation),
+        ShapeFile::ConvexPolygon(p) => Obstacle::convex_polygon(p.vertices.iter().map(|v| point(*v)).collect()),
+        ShapeFile::Polygon(p) => Obstacle::polygon(p.vertices.iter().map(|v| point(*v)).collect()),
+        ShapeFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+        ShapeFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
     }
 }
 
@@ -59,9 +55,10 @@ pub(super) fn resolve(
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
-    let (obstacles, motions) = obstacles(&file.scene, fail)?;
+    let (obstacle_files, obstacles, motions) = obstacles(&file.scene, fail)?;
     let (field, field_motion) = field(&file.scene, start, goal, fail)?;
-    let cells = cells(&file, &planners, fail)?;
+    let scene_movers = motions.iter().any(|m| m.moving);
+    let cells = cells(&file, &planners, scene_movers, fail)?;
     let plots =
         file.plots.iter().enumerate().map(|(i, p)| plot(&file, &cells, i, p, fail)).collect::<Result<_, _>>()?;
     let moving = moves(&motions, field_motion, &cells);
@@ -71,6 +68,7 @@ pub(super) fn resolve(
         source: String::new(),
         file,
         planners,
+        obstacle_files,
         cells,
         obstacles,
         start,
@@ -179,17 +177,14 @@ pub(super) fn planner_specs(
     let mut specs = Vec::with_capacity(file.planners.len());
     for (i, table) in file.planners.iter().enumerate() {
         let at = format!("planners[{i}]");
-        let key_error = |e: crate::registry::KeyError| {
-            fail(&if e.path.is_empty() { at.clone() } else { format!("{at}.{}", e.path) }, e.message)
-        };
+        let key_error =
+            |e: TableError| fail(&if e.path.is_empty() { at.clone() } else { format!("{at}.{}", e.path) }, e.message);
         let (mut common, mut keys) = (toml::Table::new(), toml::Table::new());
         for (k, v) in table {
             let side = if PlannerCommon::KEYS.contains(&k.as_str()) { &mut common } else { &mut keys };
             side.insert(k.clone(), v.clone());
         }
-        let common: PlannerCommon = serde_path_to_error::deserialize(toml::Value::Table(common))
-            .map_err(|e| crate::registry::KeyError { path: e.path().to_string(), message: e.into_inner().to_string() })
-            .map_err(key_error)?;
+        let common: PlannerCommon = read_table(common).map_err(key_error)?;
         let name = common.kind.as_deref().unwrap_or("online");
         let kind = *registry.get(name).ok_or_else(|| {
             let known: Vec<&str> = registry.names().collect();
@@ -291,7 +286,8 @@ pub(super) fn resolved(p: &PlannerSpec, configured: &Configured) -> ResolvedPlan
 /// The motion keys of fixed obstacle `i`.
 pub(super) fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result<MotionSpec, ExperimentError> {
     let at_key = |key: &str| format!("scene.obstacles[{i}].{key}");
-    let (velocity, motion, region, when) = o.motion_keys();
+    let MotionFile { velocity, ref motion, region, at: when } = o.motion;
+    let motion = motion.as_deref();
     let Some(v) = velocity else {
         if when.is_some() {
             return Err(fail(&at_key("at"), "needs a velocity = [vx, vy] (m/s) on this obstacle".into()));
@@ -339,17 +335,23 @@ pub(super) fn motion_spec(o: &ObstacleFile, i: usize, fail: &Fail<'_>) -> Result
     Ok(MotionSpec { velocity, bounce, at, moving: true })
 }
 
-pub(super) type Fixed = (Vec<Obstacle>, Vec<MotionSpec>);
+pub(super) type Fixed = (Vec<ObstacleFile>, Vec<Obstacle>, Vec<MotionSpec>);
 
+/// Reads and builds the fixed obstacles: each table read into its shape and motion
+/// ([`ObstacleFile::read`]), an error naming the key's line.
 pub(super) fn obstacles(scene: &SceneFile, fail: &Fail<'_>) -> Result<Fixed, ExperimentError> {
+    let mut files = Vec::with_capacity(scene.obstacles.len());
     let mut obstacles = Vec::with_capacity(scene.obstacles.len());
     let mut motions = Vec::with_capacity(scene.obstacles.len());
-    for (i, o) in scene.obstacles.iter().enumerate() {
+    for (i, table) in scene.obstacles.iter().enumerate() {
         let at = format!("scene.obstacles[{i}]");
-        let built = build_obstacle(o).map_err(|e| fail(&at, e.to_string()))?;
+        let o = ObstacleFile::read(table)
+            .map_err(|e| fail(&if e.path.is_empty() { at.clone() } else { format!("{at}.{}", e.path) }, e.message))?;
+        let built = build_obstacle(&o).map_err(|e| fail(&at, e.to_string()))?;
         // Clear of the start and goal poses in every cell: `check_body_clearance`.
-        motions.push(motion_spec(o, i, fail)?);
+        motions.push(motion_spec(&o, i, fail)?);
         obstacles.push(built);
+        files.push(o);
     }
     if let Some(j) = &scene.jitter {
         for (k, v) in [("position", j.position), ("rotation", j.rotation), ("scale", j.scale)] {
@@ -361,7 +363,7 @@ pub(super) fn obstacles(scene: &SceneFile, fail: &Fail<'_>) -> Result<Fixed, Exp
             return Err(fail("scene.jitter.scale", format!("must be below 1, got {}", j.scale)));
         }
     }
-    Ok((obstacles, motions))
+    Ok((files, obstacles, motions))
 }
 
 /// The field's motion keys.
@@ -456,6 +458,7 @@ pub(super) fn base_cell(file: &ExperimentFile, planners: &[PlannerSpec]) -> Cell
 pub(super) fn cells(
     file: &ExperimentFile,
     planners: &[PlannerSpec],
+    scene_movers: bool,
     fail: &Fail<'_>,
 ) -> Result<Vec<Cell>, ExperimentError> {
     let base = base_cell(file, planners);
@@ -493,7 +496,7 @@ pub(super) fn cells(
                 match key {
                     SweepKey::FieldCount => check_field_count(file, values[j], &at, fail)?,
                     SweepKey::ObstacleSpeed | SweepKey::ObstacleHeading => {
-                        check_obstacle_motion(file, *key, values[j], &at, fail)?;
+                        check_obstacle_motion(file, scene_movers, *key, values[j], &at, fail)?;
                     }
                     _ => {}
                 }
@@ -560,13 +563,13 @@ pub(super) fn check_field_count(
 /// with something to move.
 pub(super) fn check_obstacle_motion(
     file: &ExperimentFile,
+    scene_movers: bool,
     key: SweepKey,
     v: SweepValue,
     at: &str,
     fail: &Fail<'_>,
 ) -> Result<(), ExperimentError> {
     let x = v.number().unwrap_or(f64::NAN);
-    let scene_movers = file.scene.obstacles.iter().any(|o| o.motion_keys().0.is_some());
     let field_movers = file.scene.field.as_ref().is_some_and(|f| f.speed.is_some());
     let movers = scene_movers || (key == SweepKey::ObstacleSpeed && field_movers);
     if !movers {

@@ -131,112 +131,84 @@ pub struct SceneFile {
     pub start: [f64; 3],
     /// `[x, y, heading]`.
     pub goal: [f64; 3],
-    /// Fixed obstacles.
+    /// Fixed obstacles, as written ([`ObstacleFile::read`] reads them).
     #[serde(default)]
-    pub obstacles: Vec<ObstacleFile>,
+    pub obstacles: Vec<ObstacleTable>,
     /// Per-seed variants of the fixed obstacles (seed 0 of the picture is unjittered).
     pub jitter: Option<JitterFile>,
     /// A seeded random field instead of (or besides) the fixed obstacles.
     pub field: Option<FieldFile>,
 }
 
-/// One fixed obstacle.
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ObstacleFile {
+/// One `[[scene.obstacles]]` table as written. Its `shape` decides which keys
+/// describe it; the motion keys ([`MotionFile`]) are every shape's. Read into an
+/// [`ObstacleFile`] when the file is resolved, where each key's line is known.
+pub type ObstacleTable = toml::Table;
+
+/// One fixed obstacle: its shape and how it moves.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObstacleFile {
+    /// Its shape and size.
+    #[serde(flatten)]
+    pub shape: ShapeFile,
+    /// How it moves (static without a velocity).
+    #[serde(flatten)]
+    pub motion: MotionFile,
+}
+
+/// An obstacle's shape, by its `shape` key.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "shape", rename_all = "snake_case")]
+pub enum ShapeFile {
     /// A disc.
-    Circle {
-        /// Centre `[x, y]`.
-        center: [f64; 2],
-        /// Radius, metres.
-        radius: f64,
-        /// Velocity `[vx, vy]`, m/s (default: static).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        velocity: Option<[f64; 2]>,
-        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
-        /// is resolved, so that a bad one is reported on its own line.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        motion: Option<String>,
-        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        region: Option<[[f64; 2]; 2]>,
-        /// The time, seconds, at which the obstacle is where the file puts it
-        /// (default 0): an encounter's meeting point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        at: Option<f64>,
-    },
+    Circle(CircleFile),
     /// A rotated rectangle.
-    Rectangle {
-        /// Centre.
-        center: [f64; 2],
-        /// Width along the rotated x axis.
-        width: f64,
-        /// Height.
-        height: f64,
-        /// Rotation, radians.
-        #[serde(default)]
-        rotation: f64,
-        /// Velocity `[vx, vy]`, m/s (default: static).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        velocity: Option<[f64; 2]>,
-        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
-        /// is resolved, so that a bad one is reported on its own line.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        motion: Option<String>,
-        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        region: Option<[[f64; 2]; 2]>,
-        /// The time, seconds, at which the obstacle is where the file puts it
-        /// (default 0): an encounter's meeting point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        at: Option<f64>,
-    },
+    Rectangle(RectangleFile),
     /// A convex polygon.
-    ConvexPolygon {
-        /// Vertices `[[x, y], ...]`.
-        vertices: Vec<[f64; 2]>,
-        /// Velocity `[vx, vy]`, m/s (default: static).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        velocity: Option<[f64; 2]>,
-        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
-        /// is resolved, so that a bad one is reported on its own line.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        motion: Option<String>,
-        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        region: Option<[[f64; 2]; 2]>,
-        /// The time, seconds, at which the obstacle is where the file puts it
-        /// (default 0): an encounter's meeting point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        at: Option<f64>,
-    },
+    ConvexPolygon(PolygonFile),
     /// A simple polygon.
-    Polygon {
-        /// Vertices.
-        vertices: Vec<[f64; 2]>,
-        /// Velocity `[vx, vy]`, m/s (default: static).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        velocity: Option<[f64; 2]>,
-        /// `linear` (default) or `bounce` (off `region`); a name checked when the file
-        /// is resolved, so that a bad one is reported on its own line.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        motion: Option<String>,
-        /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        region: Option<[[f64; 2]; 2]>,
-        /// The time, seconds, at which the obstacle is where the file puts it
-        /// (default 0): an encounter's meeting point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        at: Option<f64>,
-    },
+    Polygon(PolygonFile),
     /// An L shape.
     LShape(ArmsFile),
     /// A U shape, open towards local +y.
     UShape(ArmsFile),
 }
 
+/// A disc's keys.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleFile {
+    /// Centre `[x, y]`, metres.
+    pub center: [f64; 2],
+    /// Radius, metres.
+    pub radius: f64,
+}
+
+/// A rotated rectangle's keys.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectangleFile {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Width along the rotated x axis, metres.
+    pub width: f64,
+    /// Height, metres.
+    pub height: f64,
+    /// Rotation, radians.
+    #[serde(default)]
+    pub rotation: f64,
+}
+
+/// A polygon's keys.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonFile {
+    /// Vertices `[[x, y], ...]`, metres.
+    pub vertices: Vec<[f64; 2]>,
+}
+
 /// The size of an L or U shape.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmsFile {
     /// Centre of its bounding box.
@@ -250,18 +222,107 @@ pub struct ArmsFile {
     /// Rotation, radians.
     #[serde(default)]
     pub rotation: f64,
+}
+
+/// How a fixed obstacle moves: the keys every shape takes.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionFile {
     /// Velocity `[vx, vy]`, m/s (default: static).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 2]>,
-    /// `linear` (default) or `bounce` (off `region`).
+    /// `linear` (default) or `bounce` (off `region`); a name checked when the file is
+    /// resolved, so that a bad one is reported on its own line.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motion: Option<String>,
     /// The region a bouncing obstacle stays in, `[[min_x, min_y], [max_x, max_y]]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub region: Option<[[f64; 2]; 2]>,
-    /// The time, seconds, at which the obstacle is where the file puts it.
+    /// The time, seconds, at which the obstacle is where the file puts it (default
+    /// 0): an encounter's meeting point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub at: Option<f64>,
+}
+
+impl MotionFile {
+    /// Its keys, as written.
+    pub const KEYS: [&'static str; 4] = ["velocity", "motion", "region", "at"];
+}
+
+/// Why a table was refused: which key (empty: the table) and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableError {
+    /// The key's path inside the table.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// `T` read from `table` by serde, a bad key named by its path.
+pub(crate) fn read_table<T: serde::de::DeserializeOwned>(table: toml::Table) -> Result<T, TableError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        TableError {
+            path: if path == "." { String::new() } else { path },
+            message: e.into_inner().message().trim().to_string(),
+        }
+    })
+}
+
+impl ObstacleFile {
+    /// The shapes' names, as `shape` gives them.
+    pub const SHAPES: [&'static str; 6] = ["circle", "rectangle", "convex_polygon", "polygon", "l_shape", "u_shape"];
+
+    /// Reads one `[[scene.obstacles]]` table: its motion keys, then the keys of its
+    /// shape.
+    ///
+    /// # Errors
+    /// [`TableError`]: no or an unknown shape, a key the shape does not take, a value
+    /// of the wrong type.
+    pub fn read(table: &ObstacleTable) -> Result<ObstacleFile, TableError> {
+        let (mut motion, mut keys) = (toml::Table::new(), toml::Table::new());
+        let mut shape = None;
+        for (k, v) in table {
+            if k == "shape" {
+                shape = Some(v);
+            } else if MotionFile::KEYS.contains(&k.as_str()) {
+                motion.insert(k.clone(), v.clone());
+            } else {
+                keys.insert(k.clone(), v.clone());
+            }
+        }
+        let shapes = Self::SHAPES.join(", ");
+        let shape = shape
+            .ok_or_else(|| TableError { path: String::new(), message: format!("needs a shape: one of {shapes}") })?;
+        let name = shape
+            .as_str()
+            .ok_or_else(|| TableError { path: "shape".into(), message: format!("must be one of {shapes}") })?;
+        let shape = match name {
+            "circle" => read_table(keys).map(ShapeFile::Circle),
+            "rectangle" => read_table(keys).map(ShapeFile::Rectangle),
+            "convex_polygon" => read_table(keys).map(ShapeFile::ConvexPolygon),
+            "polygon" => read_table(keys).map(ShapeFile::Polygon),
+            "l_shape" => read_table(keys).map(ShapeFile::LShape),
+            "u_shape" => read_table(keys).map(ShapeFile::UShape),
+            other => {
+                return Err(TableError {
+                    path: "shape".into(),
+                    message: format!("unknown shape {other:?}: expected one of {shapes}"),
+                });
+            }
+        }
+        .map_err(|e| {
+            // A key the shape does not take: serde's list, and the motion keys.
+            let unknown = e.message.starts_with("unknown field");
+            let message = if unknown {
+                format!("{}, or a motion key: `velocity`, `motion`, `region`, `at`", e.message)
+            } else {
+                e.message
+            };
+            TableError { message, ..e }
+        })?;
+        Ok(ObstacleFile { shape, motion: read_table(motion)? })
+    }
 }
 
 /// How a moving obstacle moves.
@@ -272,24 +333,6 @@ pub enum MotionKind {
     Linear,
     /// Reflecting off a region's sides.
     Bounce,
-}
-
-/// An obstacle's motion keys as written: velocity, motion, region, at.
-pub(super) type MotionKeys<'a> = (Option<[f64; 2]>, Option<&'a str>, Option<[[f64; 2]; 2]>, Option<f64>);
-
-impl ObstacleFile {
-    /// Its motion keys.
-    pub(super) fn motion_keys(&self) -> MotionKeys<'_> {
-        match self {
-            ObstacleFile::Circle { velocity, motion, region, at, .. }
-            | ObstacleFile::Rectangle { velocity, motion, region, at, .. }
-            | ObstacleFile::ConvexPolygon { velocity, motion, region, at, .. }
-            | ObstacleFile::Polygon { velocity, motion, region, at, .. } => {
-                (*velocity, motion.as_deref(), *region, *at)
-            }
-            ObstacleFile::LShape(a) | ObstacleFile::UShape(a) => (a.velocity, a.motion.as_deref(), a.region, a.at),
-        }
-    }
 }
 
 /// Jitter of fixed obstacles per seed.

@@ -209,6 +209,19 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "planners[0].standoff`: invalid type: string \"wide\", expected f64",
             true,
         ),
+        (
+            "an obstacle value of the wrong type",
+            with("[[scene.obstacles]]\nshape = \"circle\"\ncenter = [1.0, 2.0]\nradius = \"big\""),
+            "scene.obstacles[1].radius`: invalid type: string \"big\", expected f64",
+            true,
+        ),
+        (
+            "a key of another shape",
+            with("[[scene.obstacles]]\nshape = \"circle\"\ncenter = [1.0, 2.0]\nradius = 1.0\nwidth = 3.0"),
+            "scene.obstacles[1].width`: unknown field `width`, expected `center` or `radius`, or a motion key",
+            true,
+        ),
+        ("an unknown shape", with("[[scene.obstacles]]\nshape = \"hexagon\""), "unknown shape \"hexagon\"", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ];
     cases.extend(foreign_key_cases());

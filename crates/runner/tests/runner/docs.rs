@@ -47,8 +47,9 @@ fn guide_tables(text: &str) -> BTreeMap<String, BTreeSet<String>> {
 }
 
 /// The keys the loader says it expects when `text` (with an unknown key in one table)
-/// is parsed: serde's "expected one of `a`, `b`" (or "expected `a` or `b`") or the
-/// sweep keys' "expected one of a, b".
+/// is parsed: serde's "expected one of `a`, `b`" (or "expected `a` or `b`"; for an
+/// obstacle, followed by "or a motion key: ...") or the sweep keys' "expected one of
+/// a, b".
 fn expected(text: &str) -> BTreeSet<String> {
     let e = Experiment::parse(Path::new("keys.toml"), text).expect_err("an unknown key is refused");
     let message = e.message;
@@ -57,7 +58,8 @@ fn expected(text: &str) -> BTreeSet<String> {
         .or_else(|| message.split_once("expected "))
         .unwrap_or_else(|| panic!("no list of keys in {message:?}"))
         .1;
-    let list = list.split(" (or name)").next().unwrap_or_default().replace(" or ", ", ");
+    let list = list.split(" (or name)").next().unwrap_or_default();
+    let list = list.replace(", or a motion key: ", ", ").replace(" or ", ", ");
     list.split(", ").map(|k| k.trim_matches(|c: char| c == '`' || c.is_whitespace()).to_string()).collect()
 }
 
