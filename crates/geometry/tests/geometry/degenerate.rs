@@ -86,6 +86,22 @@ impl Hp {
         let (sa, ca, sb, cb) = (self.sin(&a), self.cos(&a), self.sin(&b), self.cos(&b));
         let cab = self.cos(&a.sub(&b, P, RM));
         let d2 = d.mul(&d, P, RM);
+        let fr = Frame { a, b, d, d2, sa, ca, sb, cb, cab };
+        let mut lengths = self.csc(&fr);
+        lengths.extend(self.ccc(&fr));
+        let mul = |x: &BigFloat, y: &BigFloat| x.mul(y, P, RM);
+        let mut best = lengths.pop().expect("a word always exists");
+        for l in lengths {
+            if l.cmp(&best).is_some_and(|c| c < 0) {
+                best = l;
+            }
+        }
+        mul(&best, &r)
+    }
+
+    /// The lengths of the four CSC words that exist, in units of the radius.
+    fn csc(&mut self, fr: &Frame) -> Vec<BigFloat> {
+        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr;
         let two = f(2.0);
         let mut lengths: Vec<BigFloat> = Vec::new();
         let add = |x: &BigFloat, y: &BigFloat| x.add(y, P, RM);
@@ -131,6 +147,17 @@ impl Hp {
                 lengths.push(add(&add(&t, &p), &qq));
             }
         }
+        lengths
+    }
+
+    /// The lengths of the CCC words that exist (RLR, LRL), in units of the radius.
+    fn ccc(&mut self, fr: &Frame) -> Vec<BigFloat> {
+        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr;
+        let two = f(2.0);
+        let mut lengths: Vec<BigFloat> = Vec::new();
+        let add = |x: &BigFloat, y: &BigFloat| x.add(y, P, RM);
+        let sub = |x: &BigFloat, y: &BigFloat| x.sub(y, P, RM);
+        let mul = |x: &BigFloat, y: &BigFloat| x.mul(y, P, RM);
         // RLR and LRL: the middle arc the long way (2π - acos), the optimal branch.
         for (sign, left) in [(1.0, false), (-1.0, true)] {
             let s = f(sign);
@@ -155,14 +182,22 @@ impl Hp {
             };
             lengths.push(add(&add(&t, &p), &qq));
         }
-        let mut best = lengths.pop().expect("LSL always exists");
-        for l in lengths {
-            if l.cmp(&best).is_some_and(|c| c < 0) {
-                best = l;
-            }
-        }
-        mul(&best, &r)
+        lengths
     }
+}
+
+/// A query in the frame of the start-goal line, in units of the radius: the headings,
+/// the distance, and the sines and cosines every word's formula reads.
+struct Frame {
+    a: BigFloat,
+    b: BigFloat,
+    d: BigFloat,
+    d2: BigFloat,
+    sa: BigFloat,
+    ca: BigFloat,
+    sb: BigFloat,
+    cb: BigFloat,
+    cab: BigFloat,
 }
 
 fn f(x: f64) -> BigFloat {
@@ -198,6 +233,21 @@ const OFFSETS: [f64; 13] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-
 
 /// Every family's queries.
 fn families() -> Vec<(&'static str, [f64; 7])> {
+    let mut out = offset_families();
+    out.extend(ulp_headings());
+    out.extend(on_turning_circles());
+    // Each base family moved and turned as a whole (the rounding then moves the
+    // distance to the degeneracy by ~1e-16, which the reference sees exactly).
+    let base = out.clone();
+    for (name, q) in base.into_iter().step_by(3) {
+        out.push((name, moved(q, 0.7, 12.5, -3.25)));
+        out.push((name, moved(q, -2.0, -1e3, 4e2)));
+    }
+    out
+}
+
+/// Each degeneracy approached by every offset of [`OFFSETS`], from both sides.
+fn offset_families() -> Vec<(&'static str, [f64; 7])> {
     use std::f64::consts::{FRAC_PI_2, PI};
     let mut out = Vec::new();
     for &e in &OFFSETS {
@@ -229,7 +279,13 @@ fn families() -> Vec<(&'static str, [f64; 7])> {
             out.push(("CCC limit, r = 3", [0.0, 0.0, 0.0, 12.0 + e, 6.0, PI, 3.0]));
         }
     }
-    // Headings a few ulps apart, at zero distance and at a short one.
+    out
+}
+
+/// Headings a few ulps apart, at zero distance and at a short one.
+fn ulp_headings() -> Vec<(&'static str, [f64; 7])> {
+    use std::f64::consts::FRAC_PI_2;
+    let mut out = Vec::new();
     for theta in [0.0, 1.0, FRAC_PI_2, 3.0, -2.5] {
         for k in [1u32, 2, 10, 1000] {
             for dir in [1.0, -1.0] {
@@ -244,9 +300,14 @@ fn families() -> Vec<(&'static str, [f64; 7])> {
             }
         }
     }
-    // The goal on a start turning circle with the heading along it, whole turns added
-    // (the heading's rounding then nudges it off the tangent by ~1e-14 either way,
-    // which can call for a loop), and nudged by a hair in position.
+    out
+}
+
+/// The goal on a start turning circle with the heading along it, whole turns added
+/// (the heading's rounding then nudges it off the tangent by ~1e-14 either way, which
+/// can call for a loop), and nudged by a hair in position.
+fn on_turning_circles() -> Vec<(&'static str, [f64; 7])> {
+    let mut out = Vec::new();
     {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
@@ -271,13 +332,6 @@ fn families() -> Vec<(&'static str, [f64; 7])> {
             "on a turning circle",
             [16.62685056343457, 0.0, 0.0, 17.62685056343457, 1.0, -350.28758087526194, 1.0],
         ));
-    }
-    // Each base family moved and turned as a whole (the rounding then moves the
-    // distance to the degeneracy by ~1e-16, which the reference sees exactly).
-    let base = out.clone();
-    for (name, q) in base.into_iter().step_by(3) {
-        out.push((name, moved(q, 0.7, 12.5, -3.25)));
-        out.push((name, moved(q, -2.0, -1e3, 4e2)));
     }
     out
 }

@@ -16,10 +16,8 @@ fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     (rng.random_range(lo.ln()..hi.ln())).exp()
 }
 
-fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
-    let extent = if rng.random_bool(0.1) { log_uniform(rng, 500.0, 5000.0) } else { log_uniform(rng, 20.0, 300.0) };
-    let start = Pose::new(0.0, 0.0, rng.random_range(-10.0..10.0));
-    let goal = Pose::new(extent, rng.random_range(-extent..extent) * 0.3, rng.random_range(-10.0..10.0));
+/// A random field over `extent` metres between `start` and `goal`, and its world.
+fn random_field(rng: &mut ChaCha8Rng, extent: f64, start: Pose, goal: Pose) -> (FieldSpec, World) {
     let size = log_uniform(rng, 0.05, 20.0);
     let spec = FieldSpec {
         count: rng.random_range(0..30),
@@ -44,11 +42,14 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         max_attempts: 50,
     };
     let world = spec.generate(rng.random()).unwrap_or_else(|_| World::empty());
-    let turn_radius = if rng.random_bool(0.1) { log_uniform(rng, 1e-4, 1e-2) } else { log_uniform(rng, 0.5, 40.0) };
-    let range = log_uniform(rng, 1.0, 100.0);
+    (spec, world)
+}
+
+/// A random configuration of the online planner for a sensor of `range` metres.
+fn random_online(rng: &mut ChaCha8Rng, range: f64) -> OnlineConfig {
     let r1 = log_uniform(rng, 0.01, 100.0);
     let fits = [Fit::None, Fit::Circumcircle, Fit::LeastSquares];
-    let online = OnlineConfig {
+    OnlineConfig {
         estimator: EstimatorConfig {
             r1,
             growth: rng.random_range(1.0..6.0),
@@ -61,7 +62,17 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         memory: if rng.random_bool(0.5) { Memory::Current } else { Memory::All },
         track_gate: rng.random_bool(0.2).then(|| log_uniform(rng, 0.1, 50.0)),
         prediction: planner::Prediction::None,
-    };
+    }
+}
+
+fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
+    let extent = if rng.random_bool(0.1) { log_uniform(rng, 500.0, 5000.0) } else { log_uniform(rng, 20.0, 300.0) };
+    let start = Pose::new(0.0, 0.0, rng.random_range(-10.0..10.0));
+    let goal = Pose::new(extent, rng.random_range(-extent..extent) * 0.3, rng.random_range(-10.0..10.0));
+    let (spec, world) = random_field(rng, extent, start, goal);
+    let turn_radius = if rng.random_bool(0.1) { log_uniform(rng, 1e-4, 1e-2) } else { log_uniform(rng, 0.5, 40.0) };
+    let range = log_uniform(rng, 1.0, 100.0);
+    let online = random_online(rng, range);
     let speed = log_uniform(rng, 0.5, 30.0);
     let sensor_rate = log_uniform(rng, 1.0, 50.0);
     let straight = start.position.distance(goal.position) / speed;
@@ -89,39 +100,45 @@ fn random_episode(rng: &mut ChaCha8Rng) -> (World, Pose, Pose, FlightConfig) {
         max_time: Some((10.0 * straight).min(3000.0 / sensor_rate)),
         stepping: Default::default(),
     };
-    // Moving fields (design §2.3): a third of the episodes, from still to three times the
-    // vehicle's speed, linear or bouncing off the region, some with range rates; and
-    // now and then the direct planner, vo or the predictive online planner.
-    let (world, config) = if rng.random_bool(0.3) {
-        let motion = FieldMotion {
-            speed: (0.0, 3.0 * speed * rng.random::<f64>()),
-            heading: (0.0, std::f64::consts::TAU),
-            bounce: rng.random_bool(0.5),
-        };
-        let motions = motion.motions(&spec, world.obstacles(), rng.random()).unwrap();
-        let world = World::moving(world.obstacles().to_vec(), motions).unwrap();
-        let sensor = SensorConfig { range_rate: rng.random_bool(0.5), range_rate_noise: rng.random(), ..config.sensor };
-        let planner = match config.planner {
-            _ if rng.random_bool(0.2) => PlannerChoice::Direct,
-            PlannerChoice::Online(c) if rng.random_bool(0.2) => PlannerChoice::Vo(planner::VoConfig {
-                safe_distance: c.safe_distance,
-                clearance: c.clearance,
-                ..planner::VoConfig::default()
-            }),
-            PlannerChoice::Online(c) if rng.random_bool(0.5) => {
-                PlannerChoice::Online(OnlineConfig { prediction: planner::Prediction::ConstantVelocity, ..c })
-            }
-            other => other,
-        };
-        // Shorter flights: a moving obstacle can keep the paper's planner turning to the
-        // limit, and with memory = "all" every track it leaves behind is a circle more
-        // to plan around (README, known limitations).
-        let max_time = config.max_time.map(|t| t.min(600.0 / sensor_rate));
-        (world, FlightConfig { sensor, planner, max_time, ..config })
-    } else {
-        (world, config)
-    };
+    let (world, config) =
+        if rng.random_bool(0.3) { moving_variant(rng, &spec, &world, config) } else { (world, config) };
     (world, start, goal, config)
+}
+
+/// Moving fields (design §2.3): from still to three times the vehicle's speed, linear
+/// or bouncing off the region, some with range rates; and now and then the direct
+/// planner, vo or the predictive online planner.
+fn moving_variant(
+    rng: &mut ChaCha8Rng,
+    spec: &FieldSpec,
+    world: &World,
+    config: FlightConfig,
+) -> (World, FlightConfig) {
+    let motion = FieldMotion {
+        speed: (0.0, 3.0 * config.vehicle.speed * rng.random::<f64>()),
+        heading: (0.0, std::f64::consts::TAU),
+        bounce: rng.random_bool(0.5),
+    };
+    let motions = motion.motions(spec, world.obstacles(), rng.random()).unwrap();
+    let world = World::moving(world.obstacles().to_vec(), motions).unwrap();
+    let sensor = SensorConfig { range_rate: rng.random_bool(0.5), range_rate_noise: rng.random(), ..config.sensor };
+    let planner = match config.planner {
+        _ if rng.random_bool(0.2) => PlannerChoice::Direct,
+        PlannerChoice::Online(c) if rng.random_bool(0.2) => PlannerChoice::Vo(planner::VoConfig {
+            safe_distance: c.safe_distance,
+            clearance: c.clearance,
+            ..planner::VoConfig::default()
+        }),
+        PlannerChoice::Online(c) if rng.random_bool(0.5) => {
+            PlannerChoice::Online(OnlineConfig { prediction: planner::Prediction::ConstantVelocity, ..c })
+        }
+        other => other,
+    };
+    // Shorter flights: a moving obstacle can keep the paper's planner turning to the
+    // limit, and with memory = "all" every track it leaves behind is a circle more
+    // to plan around (README, known limitations).
+    let max_time = config.max_time.map(|t| t.min(600.0 / config.sensor_rate));
+    (world, FlightConfig { sensor, planner, max_time, ..config })
 }
 
 #[test]

@@ -24,10 +24,27 @@ const TWO_PLANNERS: &str = "[[planners]]\nname = \"a\"\nfit = \"none\"\n\n[[plan
 const FIELD: &str = "[scene.field]\ncount = 3\nregion = [[10.0, -20.0], [50.0, 20.0]]\nsize = [1.0, 2.0]\n";
 
 /// (name, file text, what the message must contain, whether it must give a line).
-fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
-    let with = |extra: &str| format!("{BASE}\n{extra}\n");
+type Case = (&'static str, String, &'static str, bool);
+
+/// `BASE` with `extra` after it.
+fn with(extra: &str) -> String {
+    format!("{BASE}\n{extra}\n")
+}
+
+/// Every case.
+fn cases() -> Vec<Case> {
+    let mut cases = sweep_and_plot_cases();
+    cases.extend(value_cases());
+    cases.extend(scene_cases());
+    cases.extend(motion_and_planner_cases());
+    cases.extend(foreign_key_cases());
+    cases
+}
+
+/// Sweeps, figures, kinds and references.
+fn sweep_and_plot_cases() -> Vec<Case> {
     let sweep = "[[sweep]]\nname = \"s\"\nturn_radius = [3.0, 5.0]";
-    let mut cases = vec![
+    vec![
         ("bad fit in the second planner", with(TWO_PLANNERS), "planners[1].fit", true),
         (
             "unknown sweep key",
@@ -80,6 +97,12 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "no planner named \"nobody\"",
             true,
         ),
+    ]
+}
+
+/// Values out of range or of the wrong type.
+fn value_cases() -> Vec<Case> {
+    vec![
         ("malformed toml", "name = \"t\nseeds = 3\n".into(), "", true),
         ("unknown field", with("[vehicle]\nwingspan = 3.0"), "wingspan", true),
         ("wrong type", with("[vehicle]\nspeed = \"fast\""), "vehicle.speed", true),
@@ -106,6 +129,12 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             true,
         ),
         ("empty seed range", BASE.replace("count = 2", "count = 0"), "seed range is empty", true),
+    ]
+}
+
+/// Poses, obstacles and fields.
+fn scene_cases() -> Vec<Case> {
+    vec![
         (
             "start inside an obstacle",
             BASE.replace("center = [30.0, 3.0]", "center = [0.0, 1.0]"),
@@ -167,6 +196,12 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
             "above the limit of 100000",
             true,
         ),
+    ]
+}
+
+/// Obstacle motion, range rates and planner keys.
+fn motion_and_planner_cases() -> Vec<Case> {
+    vec![
         ("non-finite velocity", with("velocity = [nan, 0.0]"), "scene.obstacles[0].velocity", true),
         ("unknown motion", with("velocity = [1.0, 0.0]\nmotion = \"wobble\""), "unknown motion \"wobble\"", true),
         ("bounce without a region", with("velocity = [1.0, 0.0]\nmotion = \"bounce\""), "needs region", true),
@@ -223,9 +258,7 @@ fn cases() -> Vec<(&'static str, String, &'static str, bool)> {
         ),
         ("an unknown shape", with("[[scene.obstacles]]\nshape = \"hexagon\""), "unknown shape \"hexagon\"", true),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
-    ];
-    cases.extend(foreign_key_cases());
-    cases
+    ]
 }
 
 /// A value of the right type for each planner key, so that only its kind is wrong.
@@ -256,7 +289,7 @@ fn sample_value(key: &str) -> &'static str {
 
 /// For each planner kind, one key of each other kind that it does not take (written
 /// on a line of its own, after `kind`): refused naming the key, its line and its kind.
-fn foreign_key_cases() -> Vec<(&'static str, String, &'static str, bool)> {
+fn foreign_key_cases() -> Vec<Case> {
     let kinds = planner::describe::DESCRIPTIONS;
     let mut out = Vec::new();
     for k in kinds {
