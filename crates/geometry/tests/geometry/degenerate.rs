@@ -89,7 +89,6 @@ impl Hp {
         let fr = Frame { a, b, d, d2, sa, ca, sb, cb, cab };
         let mut lengths = self.csc(&fr);
         lengths.extend(self.ccc(&fr));
-        let mul = |x: &BigFloat, y: &BigFloat| x.mul(y, P, RM);
         let mut best = lengths.pop().expect("a word always exists");
         for l in lengths {
             if l.cmp(&best).is_some_and(|c| c < 0) {
@@ -101,12 +100,8 @@ impl Hp {
 
     /// The lengths of the four CSC words that exist, in units of the radius.
     fn csc(&mut self, fr: &Frame) -> Vec<BigFloat> {
-        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr;
-        let two = f(2.0);
-        let mut lengths: Vec<BigFloat> = Vec::new();
-        let add = |x: &BigFloat, y: &BigFloat| x.add(y, P, RM);
-        let sub = |x: &BigFloat, y: &BigFloat| x.sub(y, P, RM);
-        let mul = |x: &BigFloat, y: &BigFloat| x.mul(y, P, RM);
+        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr.clone();
+        let (two, mut lengths) = (f(2.0), Vec::new());
         // LSL
         {
             let p2 = add(&sub(&add(&two, &d2), &mul(&two, &cab)), &mul(&mul(&two, &d), &sub(&sa, &sb)));
@@ -152,12 +147,8 @@ impl Hp {
 
     /// The lengths of the CCC words that exist (RLR, LRL), in units of the radius.
     fn ccc(&mut self, fr: &Frame) -> Vec<BigFloat> {
-        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr;
-        let two = f(2.0);
-        let mut lengths: Vec<BigFloat> = Vec::new();
-        let add = |x: &BigFloat, y: &BigFloat| x.add(y, P, RM);
-        let sub = |x: &BigFloat, y: &BigFloat| x.sub(y, P, RM);
-        let mul = |x: &BigFloat, y: &BigFloat| x.mul(y, P, RM);
+        let Frame { a, b, d, d2, sa, ca, sb, cb, cab } = fr.clone();
+        let (two, mut lengths) = (f(2.0), Vec::new());
         // RLR and LRL: the middle arc the long way (2π - acos), the optimal branch.
         for (sign, left) in [(1.0, false), (-1.0, true)] {
             let s = f(sign);
@@ -186,8 +177,21 @@ impl Hp {
     }
 }
 
+fn add(x: &BigFloat, y: &BigFloat) -> BigFloat {
+    x.add(y, P, RM)
+}
+
+fn sub(x: &BigFloat, y: &BigFloat) -> BigFloat {
+    x.sub(y, P, RM)
+}
+
+fn mul(x: &BigFloat, y: &BigFloat) -> BigFloat {
+    x.mul(y, P, RM)
+}
+
 /// A query in the frame of the start-goal line, in units of the radius: the headings,
 /// the distance, and the sines and cosines every word's formula reads.
+#[derive(Clone)]
 struct Frame {
     a: BigFloat,
     b: BigFloat,
