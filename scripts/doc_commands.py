@@ -32,6 +32,9 @@ SKIP = {
     "scripts/bench.sh": "the benchmarks take tens of minutes; CI runs them as smoke runs",
     "# killed part way": "needs a run killed part way: the interrupt tests kill one",
     "--resume": "needs a run killed part way: the interrupt tests resume one",
+    "pip install ./crates/python": "installs into the Python that runs it: scripts/python-test.sh installs it in a venv",
+    "import dubins_avoid": "needs the package installed: scripts/python-test.sh runs it in its venv",
+    "scripts/python-test.sh": "CI runs it on its own, after the tests",
 }
 
 # Run before the command containing the key (what it reads).

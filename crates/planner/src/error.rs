@@ -153,6 +153,10 @@ pub enum ConfigError {
         /// Why, in its words.
         message: String,
     },
+    /// The planner could not go on ([`crate::Decision::Fail`], [`crate::Begin::Fail`]):
+    /// the flight stopped there, and has no result.
+    #[error("the planner failed: {0}")]
+    PlannerFailed(String),
 }
 
 impl ConfigError {
@@ -164,7 +168,7 @@ impl ConfigError {
             ConfigError::RMaxBelowR1 { .. } => ConfigField::RMax,
             ConfigError::Sensor(e) => ConfigField::Sensor(e.field),
             ConfigError::Pose(_) => ConfigField::Pose,
-            ConfigError::Params { .. } => ConfigField::Params,
+            ConfigError::Params { .. } | ConfigError::PlannerFailed(_) => ConfigField::Params,
         }
     }
 }

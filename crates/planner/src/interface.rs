@@ -38,6 +38,10 @@ pub enum Decision {
     /// while the planner answers [`Decision::Keep`]; the flight loop
     /// clamps it to `[-1/r, 1/r]`.
     Steer(f64),
+    /// The planner cannot go on (a planner bridged from another language whose code
+    /// raised, say): the flight stops at once and ends in
+    /// [`crate::ConfigError::PlannerFailed`] with this message, not with an outcome.
+    Fail(String),
 }
 
 /// How an episode begins.
@@ -47,6 +51,8 @@ pub enum Begin {
     Follow(Path),
     /// There is no path at all: the episode ends at once (as a timeout).
     NoPath,
+    /// The planner cannot begin ([`Decision::Fail`]).
+    Fail(String),
 }
 
 impl Begin {

@@ -240,7 +240,7 @@ pub fn reference_path(world: &World, (start, goal): (Pose, Pose), vehicle: &Vehi
     };
     match known.begin(start, goal) {
         Begin::Follow(path) => Some(path),
-        Begin::NoPath => None,
+        Begin::NoPath | Begin::Fail(_) => None,
     }
 }
 
@@ -489,7 +489,8 @@ pub fn fly_observed<'w, R: Rng + ?Sized>(
 /// Flies `flight` (any planner) to its end, calling `observe` after every tick.
 ///
 /// # Errors
-/// None today; the `Result` leaves room for planners that can fail.
+/// [`ConfigError::PlannerFailed`] when the planner stopped the flight
+/// ([`Decision::Fail`], [`Begin::Fail`]).
 pub fn fly_planner<'w, P: Planner, R: Rng + ?Sized>(
     mut flight: Flight<'w, P>,
     rng: &mut R,
@@ -501,6 +502,9 @@ pub fn fly_planner<'w, P: Planner, R: Rng + ?Sized>(
         if done {
             break;
         }
+    }
+    if let Some(why) = flight.failure() {
+        return Err(ConfigError::PlannerFailed(why.to_string()));
     }
     let timing = flight.timing();
     Ok((flight.into_log(), timing))

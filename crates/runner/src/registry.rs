@@ -27,6 +27,9 @@ use crate::config::TableError;
 #[derive(Clone)]
 pub struct Registry {
     kinds: Vec<Registered>,
+    /// Kind names kept for a program that registers them, each with what a file
+    /// naming it without that program is told.
+    reserved: Vec<(&'static str, &'static str)>,
 }
 
 /// One kind: its description and how a planner's own keys become its flight
@@ -71,7 +74,9 @@ impl Default for Registry {
 impl Registry {
     /// The built-in kinds, in the order `runner kinds` lists them.
     pub fn new() -> Registry {
-        Registry { kinds: Vec::new() }
+        let python = "a planner written in Python: it flies from Python, through the dubins_avoid package's \
+                      Experiment.run(planners={...}) (crates/python), not from the runner command";
+        Registry { kinds: Vec::new(), reserved: vec![("python", python)] }
             .with::<planner::OnlineKind>()
             .with::<planner::FixedKind>()
             .with::<planner::KnownKind>()
@@ -93,8 +98,15 @@ impl Registry {
     {
         let name = K::DESCRIPTION.name;
         assert!(self.get(name).is_none(), "planner kind {name:?} is already taken");
+        self.reserved.retain(|(n, _)| *n != name);
         self.kinds.push(Registered { description: &K::DESCRIPTION, parse: parse::<K> });
         self
+    }
+
+    /// What a file naming the reserved kind `name` is told, if `name` is one: a kind
+    /// that only a program of its own registers (`python`).
+    pub fn reserved(&self, name: &str) -> Option<&'static str> {
+        self.reserved.iter().find(|(n, _)| *n == name).map(|(_, why)| *why)
     }
 
     /// The kind called `name`.

@@ -272,7 +272,8 @@ pub struct Writers<'a, W: Write> {
 /// episode.
 ///
 /// # Errors
-/// The first episode that fails, or a write error.
+/// The first episode that fails (the episodes before it are written), or a write
+/// error.
 pub fn run<W: Write>(
     experiment: &Experiment,
     ids: std::ops::Range<u64>,
@@ -294,7 +295,10 @@ pub fn run<W: Write>(
                 r
             })
             .collect();
-        let done = done.into_iter().collect::<Result<Vec<Episode>, String>>().map_err(|e| anyhow::anyhow!(e))?;
+        // The episodes before the first that failed are kept (rows stay in id order),
+        // so that a run a failure stopped resumes from there.
+        let mut failure = None;
+        let done: Vec<Episode> = done.into_iter().map_while(|r| r.map_err(|e| failure = Some(e)).ok()).collect();
         // Timing first, the whole batch flushed: an interrupted run then has at least
         // as many timing rows as episode rows, and `--resume` cuts the timing file to
         // the episodes it keeps.
@@ -307,6 +311,9 @@ pub fn run<W: Write>(
             totals.add(*id, &episode.record);
         }
         out.episodes.flush()?;
+        if let Some(e) = failure {
+            return Err(anyhow::anyhow!(e));
+        }
     }
     Ok(())
 }

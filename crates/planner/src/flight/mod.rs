@@ -386,6 +386,8 @@ pub struct Flight<'w, P: Planner> {
     timing: Timing,
     tick: Tick,
     done: Option<Outcome>,
+    /// Why the planner stopped the flight ([`Decision::Fail`]), if it did.
+    failure: Option<String>,
     /// Per-tick buffer, allocated once.
     readings: Vec<sensor::Reading>,
     /// What [`Stepping::Events`] knows of the current path's segments.
@@ -417,6 +419,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         let max_time = setup.max_time.unwrap_or(10.0 * straight_time.max(1.0 / setup.sensor_rate));
         let clock = Instant::now();
         let begin = planner.begin(start, goal);
+        let mut failure = None;
         let mut timing = Timing::default();
         timing.add(clock.elapsed().as_secs_f64() * 1e6, true);
         let (path, done) = match begin {
@@ -425,6 +428,10 @@ impl<'w, P: Planner> Flight<'w, P> {
                 (path, done)
             }
             Begin::NoPath => (Path::new(start.heading, []), Some(Outcome::Timeout)),
+            Begin::Fail(message) => {
+                failure = Some(message);
+                (Path::new(start.heading, []), Some(Outcome::Timeout))
+            }
         };
         let metrics = Metrics {
             flown_length: 0.0,
@@ -453,6 +460,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             timing,
             tick: Tick::at(0.0, start),
             done,
+            failure,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
             deferred: Deferred::default(),
             near_movers: Vec::new(),
@@ -482,6 +490,12 @@ impl<'w, P: Planner> Flight<'w, P> {
     /// The sensor readings of the last tick.
     pub fn readings(&self) -> &[sensor::Reading] {
         &self.readings
+    }
+
+    /// Why the planner stopped the flight, if it did ([`Decision::Fail`]): the flight
+    /// then has no result.
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
     }
 
     /// The planner's compute time so far.
@@ -539,6 +553,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             Decision::Turn(Turn::Left) => TickDecision::TurnLeft,
             Decision::Turn(Turn::Right) => TickDecision::TurnRight,
             Decision::Steer(_) => TickDecision::Steer,
+            Decision::Fail(_) => TickDecision::Keep,
         });
         self.act(decision);
     }
@@ -552,6 +567,10 @@ impl<'w, P: Planner> Flight<'w, P> {
                 self.switch(Mode::Follow { path, s: 0.0 });
             }
             Decision::Turn(turn) => self.steer_arc(r, turn),
+            Decision::Fail(message) => {
+                self.failure = Some(message);
+                self.done = Some(Outcome::Timeout);
+            }
             Decision::Steer(k) => {
                 // NaN is no turn; the flight decides here, once for every planner,
                 // whether the curvature is a line over all it may yet be flown for.

@@ -187,8 +187,14 @@ pub(super) fn planner_specs(
         let common: PlannerCommon = read_table(common).map_err(key_error)?;
         let name = common.kind.as_deref().unwrap_or("online");
         let kind = *registry.get(name).ok_or_else(|| {
-            let known: Vec<&str> = registry.names().collect();
-            fail(&format!("{at}.kind"), format!("unknown planner kind {name:?}: expected one of {}", known.join(", ")))
+            let message = match registry.reserved(name) {
+                Some(why) => format!("kind {name:?} is {why}"),
+                None => {
+                    let known: Vec<&str> = registry.names().collect();
+                    format!("unknown planner kind {name:?}: expected one of {}", known.join(", "))
+                }
+            };
+            fail(&format!("{at}.kind"), message)
         })?;
         let d = kind.description;
         if let Some(key) = locator.keys(&at).into_iter().find(|key| d.key(key).is_none()) {

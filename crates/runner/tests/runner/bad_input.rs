@@ -78,6 +78,12 @@ fn sweep_and_plot_cases() -> Vec<Case> {
             true,
         ),
         ("unknown planner kind", with("[[planners]]\nkind = \"magic\""), "unknown planner kind \"magic\"", true),
+        (
+            "a Python planner on the command line",
+            with("[[planners]]\nkind = \"python\"\nclass = \"mine\""),
+            "planners[0].kind`: kind \"python\" is a planner written in Python: it flies from Python",
+            true,
+        ),
         ("bug with one ray", with("[[planners]]\nkind = \"bug\""), "at least 2 for bug", true),
         (
             "grid with a zero cell",
