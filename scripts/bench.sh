@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Measures every figure the README quotes, side by side where they are ratios.
+# Measures every figure docs/results.md quotes, side by side where they are ratios.
 # Slow (several minutes) and noisy on a shared machine: compare ratios from one run.
 #
 #   scripts/bench.sh
@@ -16,7 +16,7 @@ if command -v hyperfine >/dev/null; then
 else
   echo "hyperfine not found (Debian package hyperfine): skipping the end-to-end timings"
 fi
-# The two steppings side by side (README "Stepping"), 5 interleaved runs each, medians.
+# The two steppings side by side (docs/results.md "The two steppings"), 5 interleaved runs each, medians.
 for exp in experiments/sweep.toml experiments/bench/long_flight.toml; do
   for run in 1 2 3 4 5; do
     for mode in ticks events; do

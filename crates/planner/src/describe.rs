@@ -2,7 +2,10 @@
 //! what it needs of an episode (OMPL's planner `ParamSet` names and `PlannerSpecs`),
 //! so that a runner can check a configuration, list the kinds and choose scenes for
 //! them without a special case per planner. Each planner's module declares its own
-//! [`Description`]; [`DESCRIPTIONS`] lists the built-in ones.
+//! [`Description`]; [`DESCRIPTIONS`] lists the built-in ones. [`Kind`] is what a
+//! kind is (its description, configuration type, validation and how it is built from
+//! a [`Problem`]), for the built-in kinds and for any from outside the crate, which a
+//! flight holds as a [`CustomChoice`].
 
 use std::fmt;
 use std::sync::Arc;

@@ -231,8 +231,9 @@ pub struct GridPlanner {
 
 impl GridPlanner {
     /// A planner for a vehicle of `turn_radius` metres reading `sensor` (the argument
-    /// order of every built-in planner: configuration, turning radius, then what else
-    /// it needs). The config must have been validated.
+    /// order of the sensing planners `OnlinePlanner`, `BugPlanner`, `VoPlanner`:
+    /// configuration, turning radius, then what else it needs; the map-knowing
+    /// `KnownPlanner` takes the world first). The config must have been validated.
     pub fn new(config: GridConfig, turn_radius: f64, sensor: &SensorConfig) -> GridPlanner {
         GridPlanner {
             config,

@@ -3,8 +3,10 @@
 //! At the start the loop asks the planner for its first path ([`Planner::begin`]); then,
 //! at each sensor tick, it gives it an [`Observation`] (time, pose, the sensor's hits and
 //! the turn flown during the last tick) and flies what the planner answers for one tick
-//! ([`Decision`]): keep doing what it does, follow a new path, turn at the full rate, or
-//! steer at a curvature `k` with `|k| <= 1/r`. The planner reports its counters, the
+//! ([`Decision`]): keep doing what it does, follow a new path, turn at the full rate,
+//! steer at a curvature `k` with `|k| <= 1/r`, or stop the flight because it cannot go
+//! on ([`Decision::Fail`], [`Begin::Fail`]), which then ends in
+//! [`crate::ConfigError::PlannerFailed`] rather than an outcome. The planner reports its counters, the
 //! plans it made on the way ([`PlanEvent`]) and, for traces, a note on what it did. The
 //! loop knows no planner by name, and this module imports none.
 
@@ -39,8 +41,10 @@ pub enum Decision {
     /// clamps it to `[-1/r, 1/r]`.
     Steer(f64),
     /// The planner cannot go on (a planner bridged from another language whose code
-    /// raised, say): the flight stops at once and ends in
-    /// [`crate::ConfigError::PlannerFailed`] with this message, not with an outcome.
+    /// raised, say): the flight ends at this tick, before flying it
+    /// ([`crate::Flight::step`] returns at once, [`crate::Flight::failure`] says why),
+    /// and [`crate::fly_planner`] returns [`crate::ConfigError::PlannerFailed`] with
+    /// this message instead of a log.
     Fail(String),
 }
 

@@ -284,7 +284,7 @@ impl FlightConfig {
 }
 
 impl<'w> Flight<'w, Box<dyn Planner + 'w>> {
-    /// Starts an episode with a built-in planner.
+    /// Starts an episode flown by `config.planner` (built-in or [`PlannerChoice::Custom`]).
     ///
     /// # Errors
     /// [`ConfigError`] for an invalid config or pose.
@@ -336,7 +336,7 @@ enum KnownMap {
 /// A planner that knows the map: plans once at the start and flies that path without
 /// sensing. [`KnownPlanner::new`] is the tangent-graph reference (the known-map
 /// planner on the true obstacles' enclosing circles); [`KnownPlanner::on_grid`] the
-/// hybrid A* reference (`known-grid`).
+/// hybrid A* reference (kind `known_grid`).
 #[derive(Debug)]
 pub struct KnownPlanner {
     map: KnownMap,
@@ -456,7 +456,7 @@ impl Planner for OnlinePlanner {
     }
 }
 
-/// Flies one whole episode with a built-in planner.
+/// Flies one whole episode with `config.planner` (built-in or custom).
 ///
 /// # Errors
 /// As [`Flight::new`].
@@ -470,11 +470,12 @@ pub fn fly<R: Rng + ?Sized>(
     fly_observed(world, start, goal, config, rng, |_| {}).map(|(log, _)| log)
 }
 
-/// Flies one whole episode with a built-in planner, calling `observe` after every
+/// Flies one whole episode with `config.planner`, calling `observe` after every
 /// tick, and returns its log and the planner's compute time.
 ///
 /// # Errors
-/// As [`Flight::new`].
+/// As [`Flight::new`], or [`ConfigError::PlannerFailed`] when the planner stopped the
+/// flight.
 pub fn fly_observed<'w, R: Rng + ?Sized>(
     world: &'w World,
     start: Pose,

@@ -10,8 +10,8 @@
 //! it: `Registry::new().with::<Swerve>()`.
 //!
 //! Run: `cargo run --release -p runner --example custom_planner [-- FILE [OUT]]` (by
-//! default `crates/runner/examples/swerve.toml` into `/tmp/swerve`: episodes.csv and
-//! a summary line per planner). `cargo test --release -p runner --example
+//! default `crates/runner/examples/swerve.toml` into `/tmp/swerve`: every file of a
+//! run, and a summary line per planner). `cargo test --release -p runner --example
 //! custom_planner` checks that its rows are the planner flown directly.
 
 use std::path::Path;
@@ -123,15 +123,19 @@ fn main() -> anyhow::Result<()> {
     let file = args.first().map_or(default, Into::into);
     let out = Path::new(args.get(1).map_or("/tmp/swerve", String::as_str)).to_path_buf();
     let experiment = Experiment::load_with(&file, &registry())?;
-    std::fs::create_dir_all(&out)?;
-    let mut episodes = csv::Writer::from_path(out.join("episodes.csv"))?;
-    let mut timing = csv::Writer::from_path(out.join("timing.csv"))?;
-    let mut totals = runner::sweep::Totals::new(&experiment);
-    let writers = runner::sweep::Writers { episodes: &mut episodes, timing: &mut timing };
-    runner::sweep::run(&experiment, 0..experiment.episode_count(), writers, &mut totals, &|_| {})?;
+    // The whole run into `out`, as `runner FILE --out OUT` makes it.
+    let options = runner::run::RunOptions {
+        out: out.clone(),
+        threads: None,
+        resume: false,
+        shard: None,
+        progress: &|_| {},
+        notice: &|m| eprintln!("{m}"),
+    };
+    let finished = runner::run::run(&experiment, &options)?;
     for (p, name) in experiment.planner_names().iter().enumerate() {
         let (mut n, mut ok) = (0, 0);
-        for cell in &totals.groups {
+        for cell in &finished.totals.groups {
             n += cell[p].count;
             ok += cell[p].successes;
         }

@@ -1,4 +1,4 @@
-//! The one home of every name the runner reads or writes: each sweepable key
+//! The one home of the sweep keys' and metrics' names: each sweepable key
 //! ([`SweepKey`]: its TOML name, unit, legend text and how it sets a cell) and each
 //! episode metric ([`Metric`]: its CSV column, unit and axis label).
 

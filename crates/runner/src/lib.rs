@@ -2,8 +2,8 @@
 //! figures and the command line. This crate owns all I/O; the planners know nothing of
 //! files.
 //!
-//! The one idea: an experiment is parsed once into typed values ([`config`], with every
-//! name in [`keys`]); each episode has a stable id and its own generator, so the
+//! The one idea: an experiment is parsed once into typed values ([`config`], the sweep
+//! keys and metrics in [`keys`], the planner kinds in [`registry`]); each episode has a stable id and its own generator, so the
 //! deterministic outputs ([`record`]) are byte-identical whatever the thread count,
 //! and any row can be flown again ([`replay`]).
 //!

@@ -44,8 +44,8 @@ impl<'de> Deserialize<'de> for Num {
     }
 }
 
-/// One row of `episodes.csv`: the columns of design §12.1 in order, then ours. Every
-/// field is deterministic.
+/// One row of `episodes.csv`: its columns in order (the guide's episodes.csv table).
+/// Every field is deterministic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
     /// The experiment's name.

@@ -29,6 +29,15 @@ pub struct Failure {
     pub error: anyhow::Error,
 }
 
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:#}", self.error)
+    }
+}
+
+/// So that `run(...)?` works in a program that returns `anyhow::Result`.
+impl std::error::Error for Failure {}
+
 /// Bad input (exit code 2).
 pub fn bad_input(error: impl Into<anyhow::Error>) -> Failure {
     Failure { code: 2, error: error.into() }

@@ -142,7 +142,8 @@ fn record(
 ///
 /// # Errors
 /// A flight configuration the planner refuses (the loader validated it, so this is a
-/// defect, reported rather than panicking).
+/// defect, reported rather than panicking), or a planner that stopped the flight
+/// ([`planner::Decision::Fail`]: a Python planner that raised).
 pub fn fly_episode<'w>(
     experiment: &Experiment,
     episode: EpisodeId,
@@ -176,7 +177,8 @@ pub fn fly_episode<'w>(
 /// Flies one episode of a sweep, on its jittered scene variant.
 ///
 /// # Errors
-/// A scene variant that cannot be built (an impossible field or jitter).
+/// A scene variant that cannot be built (an impossible field or jitter), or an error
+/// of [`fly_episode`].
 pub fn run_episode(experiment: &Experiment, episode: EpisodeId) -> Result<Episode, String> {
     let at = || {
         format!("episode {} (cell {}, planner {}, seed {})", episode.id, episode.cell, episode.planner, episode.seed)

@@ -516,6 +516,10 @@ impl<'w, P: Planner> Flight<'w, P> {
         self.tick.time = self.time;
         self.tick.pose = self.pose;
         self.sense_and_decide(rng);
+        if self.failure.is_some() {
+            // The planner stopped the flight: nothing more is flown.
+            return self.done;
+        }
         self.fly();
         self.done
     }

@@ -166,7 +166,8 @@ pub struct FixedKeys {
     pub safe_distance: f64,
     /// Every estimate's radius, metres.
     pub r1: f64,
-    /// The fit of a track's points (its centre; the radius stays `r1`).
+    /// The core circle rule (the scheduled radius stays `r1`; a circumcircle core is
+    /// taken at its fitted size, never below `r - clearance`).
     pub fit: Fit,
     /// Which estimates a replan avoids.
     pub memory: Memory,

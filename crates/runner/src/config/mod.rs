@@ -3,8 +3,10 @@
 //! An experiment is a base configuration (scene, vehicle, sensor, planners) and a list
 //! of `[[sweep]]` tables; each key a sweep gives as a list is swept, the cartesian
 //! product of a sweep's lists is its cells, and the experiment's cells are those of all
-//! its sweeps in order. Leaves are typed where they are parsed (`fit`, `memory`, a
-//! planner's `kind`, a sweep key, a plot's metric are enums), and every error names
+//! its sweeps in order. Leaves are typed where they are parsed (a sweep key and a
+//! plot's metric are enums; a planner's `kind` names a kind of the
+//! [`Registry`], and its own keys are read into that kind's typed configuration),
+//! and every error names
 //! the file, the line of the offending value (from the spanned TOML tree, see
 //! [`Locator`]) and its path (`planners[1].fit`). [`ExperimentFile`] is the file as
 //! written, kept for the manifest; everything after loading reads [`Experiment`].

@@ -20,6 +20,8 @@ pub(super) fn base_path(field: ConfigField, planner: usize) -> String {
         ConfigField::Sensor(SensorField::RangeRateNoise) => "sensor.range_rate_noise".into(),
         ConfigField::Sensor(_) => "sensor".into(),
         ConfigField::Pose => "scene".into(),
+        // A kind's own refusal names its planner's table (its line).
+        ConfigField::Params => format!("planners[{planner}]"),
         other => format!("planners[{planner}].{}", other.name()),
     }
 }
@@ -251,12 +253,14 @@ pub(super) fn check_top(
             };
             let readers: Vec<&str> =
                 planner::describe::DESCRIPTIONS.iter().filter(|d| d.needs.range_rates).map(|d| d.name).collect();
+            // Only a kind that takes the key can switch range rates off for itself.
+            let or_off =
+                if p.kind.description.key("range_rate").is_some() { ", or range_rate = false on this one" } else { "" };
             return Err(fail(
                 &at,
                 format!(
                     "planner {:?} cannot use range rates: only kinds {} read them (\"online\" with \
-                     prediction = \"constant_velocity\"; set range_rate on those planners, or range_rate = \
-                     false on this one)",
+                     prediction = \"constant_velocity\"; set range_rate on those planners{or_off})",
                     p.name,
                     readers.join(" and ")
                 ),

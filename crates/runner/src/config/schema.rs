@@ -487,8 +487,9 @@ impl Default for SensorFile {
 /// ([`crate::registry`]), where each key's line is known.
 pub type PlannerTable = toml::Table;
 
-/// The keys every planner of a kind that senses may give, read by the runner (the
-/// kind's own configuration never sees them): its label and the sensor it reads.
+/// The keys of a planner's table that the runner reads, not its kind's configuration:
+/// `name` and `kind` (every kind's) and, for a kind that lists them, `rays`,
+/// `field_of_view` and `range_rate` (the sensor it reads).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 pub struct PlannerCommon {
     /// Label in the CSV and legends (default: the kind).
