@@ -16,6 +16,7 @@ import os
 os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
 import csv
+import importlib.util
 import statistics
 import tempfile
 import time
@@ -43,17 +44,13 @@ def dubins():
     print(f"shortest_lengths, {os.environ['RAYON_NUM_THREADS']} thread(s): {ns:.0f} ns a query (median of 5 x {n})")
 
 
-class KeepFlying:
-    """Flies the Dubins path and answers Keep() every tick: only the bridge's cost."""
-
-    def __init__(self, problem):
-        self.r = problem["turn_radius"]
-
-    def begin(self, start, goal):
-        return da.Follow(da.shortest_path(start, goal, self.r))
-
-    def tick(self, observation):
-        return da.Keep()
+def keep_flying():
+    """examples/python/direct.py's planner, reading the sensor: the bridge's whole cost
+    (observation, call, decision) every tick."""
+    spec = importlib.util.spec_from_file_location("direct", ROOT / "examples" / "python" / "direct.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return type("KeepFlying", (module.Direct,), {"senses": True})
 
 
 def per_tick():
@@ -63,7 +60,7 @@ def per_tick():
                '[[planners]]\nname = "python"\nkind = "python"\nclass = "keep"\n'
     e = da.parse(text + planners, "per_tick.toml")
     with tempfile.TemporaryDirectory() as tmp:
-        rows = e.run(out=Path(tmp) / "o", planners={"keep": KeepFlying})
+        rows = e.run(out=Path(tmp) / "o", planners={"keep": keep_flying()})
         timing = list(csv.DictReader(open(Path(tmp) / "o" / "timing.csv")))
     rate = 20.0
     for name in ("direct", "python"):

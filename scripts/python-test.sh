@@ -14,4 +14,5 @@ python3 -m venv "$venv"
 (cd "$venv" && "$venv/bin/python" -c "import dubins_avoid; print('dubins_avoid', dubins_avoid.__file__)")
 "$venv/bin/python" -m pytest -q crates/python/tests
 "$venv/bin/python" examples/python/dubins.py
+"$venv/bin/python" examples/python/direct.py
 "$venv/bin/python" examples/python/compare.py "$venv/compare_python.png"

@@ -19,6 +19,14 @@ def experiment_text(name):
     return (ROOT / "experiments" / f"{name}.toml").read_text()
 
 
+def example(name):
+    """A module of examples/python, imported from its file."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / "python" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 # --- geometry ---------------------------------------------------------------
 
 
@@ -140,21 +148,6 @@ def test_bad_files_name_their_line_and_key(tmp_path):
 # --- planners in Python -----------------------------------------------------
 
 
-class Direct:
-    """`direct` in Python: the obstacle-free Dubins path, never replanned."""
-
-    senses = False
-
-    def __init__(self, problem):
-        self.r = problem["turn_radius"]
-
-    def begin(self, start, goal):
-        return da.Follow(da.shortest_path(start, goal, self.r))
-
-    def tick(self, observation):
-        return da.Keep()
-
-
 def with_planners(name, planners):
     """Experiment `name` with its planners replaced by `planners` (TOML text)."""
     text = experiment_text(name)
@@ -168,7 +161,7 @@ def test_a_python_direct_flies_the_rows_of_direct_on_moving():
     planners = '[[planners]]\nname = "direct"\nkind = "direct"\n\n' \
                '[[planners]]\nname = "py-direct"\nkind = "python"\nclass = "direct"\n'
     e = da.parse(with_planners("moving", planners), "moving_py.toml")
-    table = e.run(planners={"direct": Direct})
+    table = e.run(planners={"direct": example("direct").Direct})
     ours = [i for i in range(table.rows) if table["planner"][i] == "py-direct"]
     theirs = [i for i in range(table.rows) if table["planner"][i] == "direct"]
     assert len(ours) == len(theirs) == e.episode_count // 2
@@ -179,14 +172,6 @@ def test_a_python_direct_flies_the_rows_of_direct_on_moving():
             x, y = table[column][a], table[column][b]
             same = (x == y) or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
             assert same, (column, table["cell"][a], table["seed"][a], x, y)
-
-
-def example(name):
-    """A module of examples/python, imported from its file."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / "python" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def small_compare(planners):
@@ -207,7 +192,11 @@ def test_a_python_planner_with_params_flies_beside_rust_ones():
     assert all(table["outcome"][i] in ("success", "collision", "timeout") for i in mine)
 
 
-class Raises(Direct):
+def direct():
+    return example("direct").Direct
+
+
+class Raises(direct()):
     senses = True
 
     def tick(self, observation):
@@ -216,7 +205,7 @@ class Raises(Direct):
         return da.Keep()
 
 
-class NotADecision(Direct):
+class NotADecision(direct()):
     senses = True
 
     def tick(self, observation):
@@ -236,7 +225,7 @@ def test_a_planner_that_raises_stops_the_run_and_keeps_what_finished(tmp_path):
     kept = (out / ".episodes.partial.csv").read_text().splitlines()
     assert len(kept) == 1 + 4 and all(",direct," in row for row in kept[1:])
     # Resumed with a planner that works, the run finishes.
-    table = e.run(out=out, planners={"bad": Direct}, resume=True)
+    table = e.run(out=out, planners={"bad": direct()}, resume=True)
     assert table.rows == e.episode_count
 
 
@@ -244,7 +233,7 @@ def test_a_planner_that_raises_stops_the_run_and_keeps_what_finished(tmp_path):
     "cls, message",
     [
         (NotADecision, "tick returned 'keep', not a decision"),
-        (type("NoTick", (), {"__init__": Direct.__init__, "begin": Direct.begin}), "has no attribute 'tick'"),
+        (type("NoTick", (), {"__init__": direct().__init__, "begin": direct().begin}), "has no attribute 'tick'"),
     ],
 )
 def test_bad_planners_are_python_errors(cls, message):
