@@ -37,6 +37,36 @@ static SUPPLIED: Mutex<BTreeMap<String, Py<PyAny>>> = Mutex::new(BTreeMap::new()
 /// The first exception a Python planner raised in the current run.
 static FAILURE: Mutex<Option<PyErr>> = Mutex::new(None);
 
+thread_local! {
+    /// Whether this thread has a Python thread state of its own that outlives each
+    /// call ([`keep_thread_state`]).
+    static KEPT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Gives the current thread (a worker of the run's pool) a Python thread state that
+/// stays between calls. Without one, every `Python::attach` from a thread Python did
+/// not make creates a thread state and destroys it on release, and the first call on
+/// a fresh one allocates its frame stack: measured, 37 µs of a 38 µs tick went there.
+/// Called outside any `Python::attach`, once per thread.
+#[allow(unsafe_code)]
+fn keep_thread_state() {
+    KEPT.with(|kept| {
+        if !kept.get() {
+            // SAFETY: the interpreter is initialised (this runs inside a call from
+            // Python), and the thread is not attached to it here (the callers run
+            // outside `Python::attach`). `PyGILState_Ensure` makes or finds the
+            // thread's state and takes the GIL; `PyEval_SaveThread` releases the GIL
+            // and keeps the state, whose count `PyGILState_Ensure` left above zero, so
+            // later attaches reuse it instead of making and freeing one each time.
+            unsafe {
+                let _ = pyo3::ffi::PyGILState_Ensure();
+                let _ = pyo3::ffi::PyEval_SaveThread();
+            }
+            kept.set(true);
+        }
+    });
+}
+
 /// A `python` planner's keys.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -67,6 +97,7 @@ impl Kind for PythonKind {
     };
 
     fn build<'w>(config: &PythonConfig, problem: &Problem<'w>) -> Box<dyn Planner + 'w> {
+        keep_thread_state();
         Box::new(Python::attach(|py| PyPlanner::new(py, config, problem)))
     }
 }

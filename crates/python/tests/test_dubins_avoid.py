@@ -242,6 +242,17 @@ def test_bad_planners_are_python_errors(cls, message):
         small_compare(planners).run(planners={"bad": cls})
 
 
+def test_a_python_planner_flies_again_as_in_its_run():
+    planners = '[[planners]]\nname = "mine"\nkind = "python"\nclass = "turn_away"\nrays = 9\nfield_of_view = 1.0\n'
+    e = small_compare(planners)
+    supplied = {"turn_away": example("compare").TurnAway}
+    table = e.run(planners=supplied)
+    for i in range(table.rows):
+        record, trace = e.fly(0, 0, int(table["seed"][i]), planners=supplied)
+        assert record["flown_length"] == table["flown_length"][i]
+        assert record["detections"] == table["detections"][i] and trace.rows > 10
+
+
 def test_a_missing_class_is_named():
     planners = '[[planners]]\nname = "mine"\nkind = "python"\nclass = "mine"\n'
     with pytest.raises(ValueError, match=r'planner "mine" names class "mine": pass it as planners='):
