@@ -122,3 +122,58 @@ fn the_guide_lists_every_key_the_loader_takes() {
     assert!(wrong.is_empty(), "docs/guide.md and the loader disagree:\n{}", wrong.join("\n"));
     assert!(loader["[[planners]]"].contains("standoff") && loader["[vehicle]"].contains("turn_radius"));
 }
+
+/// Every file under `dir` (recursively) whose name ends in one of `exts`.
+fn files(dir: &Path, exts: &[&str], out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        if name.starts_with('.') || name == "target" {
+            continue;
+        }
+        if path.is_dir() {
+            files(&path, exts, out);
+        } else if exts.iter().any(|e| name.ends_with(e)) {
+            out.push(path);
+        }
+    }
+}
+
+/// Every "design §N" or "design §N.M" the code, scripts, experiments and docs cite is
+/// a section of docs/design.md.
+#[test]
+fn every_design_section_cited_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let design = std::fs::read_to_string(root.join("docs/design.md")).unwrap();
+    let sections: BTreeSet<String> = design
+        .lines()
+        .filter_map(|l| l.strip_prefix("### ").or_else(|| l.strip_prefix("## ")))
+        .filter_map(|h| h.split_whitespace().next())
+        .map(|n| n.trim_end_matches('.').to_string())
+        .collect();
+    let mut all = Vec::new();
+    for dir in ["crates", "scripts", "experiments", "docs"] {
+        files(&root.join(dir), &[".rs", ".py", ".sh", ".toml", ".md"], &mut all);
+    }
+    all.push(root.join("README.md"));
+    let mut missing = Vec::new();
+    let mut cited = 0;
+    for file in &all {
+        let text = std::fs::read_to_string(file).unwrap_or_default();
+        for (i, _) in text.match_indices("design §") {
+            let number: String =
+                text[i + "design §".len()..].chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+            let number = number.trim_end_matches('.');
+            if number.is_empty() {
+                continue; // "design §" itself, as this test writes it
+            }
+            cited += 1;
+            if !sections.contains(number) {
+                missing.push(format!("{}: design §{number}", file.display()));
+            }
+        }
+    }
+    assert!(cited > 30, "only {cited} citations found");
+    assert!(missing.is_empty(), "cited sections docs/design.md does not have:\n{}", missing.join("\n"));
+}
