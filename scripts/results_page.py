@@ -324,6 +324,28 @@ def claims_table():
     return lines
 
 
+# ---- the forest table ---------------------------------------------------------------
+
+
+def forest_table():
+    """Per planner and density: successes, collisions and timeouts of the seeds, and
+    the mean flown length of the successful ones."""
+    rows = claims.rows("forest")
+    densities = sorted({params(r)["forest_density"] for r in rows}, key=float)
+    planners = list(dict.fromkeys(r["planner"] for r in rows))
+    header = "| planner | " + " | ".join(f"{d} trees/m²" for d in densities) + " |"
+    lines = [header, "|---|" + "---|" * len(densities)]
+    for p in planners:
+        cells = []
+        for d in densities:
+            r = next(x for x in rows if x["planner"] == p and params(x)["forest_density"] == d)
+            n, ok, hit = int(r["count"]), int(r["successes"]), int(r["collisions"])
+            length = f", {float(r['flown_length_mean']):.1f} m" if r["flown_length_mean"] else ""
+            cells.append(f"{ok} / {hit} / {n - ok - hit}{length}")
+        lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return lines
+
+
 # ---- the blocks -------------------------------------------------------------------
 
 BLOCKS = {
@@ -335,6 +357,7 @@ BLOCKS = {
     "moving-circle": lambda: moving_tables.encounters("moving"),
     "moving-rectangle": lambda: moving_tables.encounters("moving_rectangle"),
     "traffic": lambda: moving_tables.traffic({"known": "known (clairvoyant)"}),
+    "forest": forest_table,
 }
 
 

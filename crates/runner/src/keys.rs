@@ -41,6 +41,8 @@ pub enum SweepKey {
     MaxTime,
     /// The random field's obstacle count.
     FieldCount,
+    /// The Poisson forest's density, trees per m².
+    ForestDensity,
     /// The speed of every moving obstacle, m/s (scene obstacles keep their
     /// direction; a field's speed range becomes this one speed).
     ObstacleSpeed,
@@ -139,6 +141,16 @@ impl SweepKey {
                     field: None,
                 };
             }
+            SweepKey::ForestDensity => {
+                return KeyInfo {
+                    name: "forest_density",
+                    symbol: "density",
+                    title: "trees per square metre",
+                    unit: "1/m²",
+                    kind: ValueKind::Number,
+                    field: None,
+                };
+            }
             SweepKey::ObstacleSpeed => {
                 return KeyInfo {
                     name: "obstacle_speed",
@@ -216,6 +228,7 @@ impl SweepKey {
             SweepKey::Dropout => cell.sensor.dropout = x,
             SweepKey::MaxTime => cell.max_time = Some(x),
             SweepKey::FieldCount => cell.field_count = Some(x as usize),
+            SweepKey::ForestDensity => cell.forest_density = Some(x),
             SweepKey::ObstacleSpeed => cell.obstacle_speed = Some(x),
             SweepKey::ObstacleHeading => cell.obstacle_heading = Some(x),
             _ => debug_assert!(self.is_planner_key()),
@@ -241,6 +254,7 @@ impl Named for SweepKey {
         SweepKey::TrackTimeout,
         SweepKey::MaxTime,
         SweepKey::FieldCount,
+        SweepKey::ForestDensity,
         SweepKey::ObstacleSpeed,
         SweepKey::ObstacleHeading,
         SweepKey::Fit,

@@ -650,7 +650,10 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
-    let (xa, xb) = padded(x0, x1, 0.08, 0.05 * x1.abs().max(0.5));
+    // At least 5% of the largest x (of 0.5 when that is 0), so that one x value still
+    // has room either side; not a fixed 0.025, which dwarfs an axis of small values
+    // (a forest's density, trees per m²).
+    let (xa, xb) = padded(x0, x1, 0.08, 0.05 * if x1 != 0.0 { x1.abs() } else { 0.5 });
     let (ya, mut yb) = padded(y0, y1, 0.12, 0.05 * y1.abs().max(1e-3));
     if let Some(top) = drawing.y_max {
         yb = yb.min(top + 0.02 * (top - ya));

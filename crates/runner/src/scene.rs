@@ -131,6 +131,14 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
         }
         obstacles.extend(random.obstacles().iter().cloned());
     }
+    if let Some(forest) = &experiment.forest {
+        // A cell may set the density; the forest of a seed is drawn on its own stream.
+        let seed = mix(&[experiment.file.seed, seed, 3]);
+        let density = cell.forest_density.unwrap_or(forest.density);
+        let trees = sensor::ForestSpec { density, ..forest.clone() }.trees(seed)?;
+        motions.extend(std::iter::repeat_n(sensor::Motion::Static, trees.len()));
+        obstacles.extend(trees);
+    }
     if motions.iter().all(sensor::Motion::is_static) {
         return Ok(World::new(obstacles));
     }

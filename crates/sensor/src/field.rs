@@ -64,6 +64,16 @@ pub struct FieldSpec {
     pub max_attempts: usize,
 }
 
+/// A region's corners finite, and its width and height positive.
+pub(crate) fn check_region((lo, hi): (DVec2, DVec2)) -> Result<(), SensorError> {
+    for (what, v) in [("region min x", lo.x), ("region min y", lo.y), ("region max x", hi.x), ("region max y", hi.y)] {
+        finite(what, v)?;
+    }
+    positive("region width", hi.x - lo.x)?;
+    positive("region height", hi.y - lo.y)?;
+    Ok(())
+}
+
 impl FieldSpec {
     /// Checks every field.
     ///
@@ -80,14 +90,7 @@ impl FieldSpec {
                 value: self.max_attempts as f64,
             });
         }
-        let (lo, hi) = self.region;
-        for (what, v) in
-            [("region min x", lo.x), ("region min y", lo.y), ("region max x", hi.x), ("region max y", hi.y)]
-        {
-            finite(what, v)?;
-        }
-        positive("region width", hi.x - lo.x)?;
-        positive("region height", hi.y - lo.y)?;
+        check_region(self.region)?;
         let w = self.shapes.weights();
         if w.iter().any(|x| !x.is_finite() || *x < 0.0) || w.iter().sum::<f64>() <= 0.0 {
             return Err(SensorError::OutOfRange {

@@ -14,7 +14,7 @@
 //! - [`RangeSensor`]: the paper's single forward ray, or a fan with Gaussian noise,
 //!   dropout and range rates, randomness only from a generator passed in.
 //! - [`FieldSpec`]: seeded random fields, the same [`World`] for the same seed on every
-//!   platform.
+//!   platform; [`ForestSpec`]: Poisson forests of round trees at a density.
 //!
 //! ```
 //! use geometry::{DVec2, Pose};
@@ -29,6 +29,7 @@
 
 mod error;
 mod field;
+mod forest;
 mod motion;
 mod moving;
 mod obstacle;
@@ -38,6 +39,7 @@ mod world;
 
 pub use error::SensorError;
 pub use field::{FieldMotion, FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
+pub use forest::ForestSpec;
 pub use motion::Motion;
 pub use moving::{MOVING_TOLERANCE, swept_distance};
 pub use obstacle::{Footprint, Obstacle, ObstacleKind};

@@ -85,6 +85,8 @@ pub struct Cell {
     pub max_time: Option<f64>,
     /// The random field's obstacle count, if the cell sets it.
     pub field_count: Option<usize>,
+    /// The forest's density, trees per m², if the cell sets it.
+    pub forest_density: Option<f64>,
     /// Every moving obstacle's speed, m/s, if the cell sets it.
     pub obstacle_speed: Option<f64>,
     /// Every moving scene obstacle's heading, radians, if the cell sets it.
@@ -274,6 +276,8 @@ pub struct Experiment {
     pub goal: Pose,
     /// The random field, if any.
     pub field: Option<FieldSpec>,
+    /// The Poisson forest, if any.
+    pub forest: Option<sensor::ForestSpec>,
     /// How each fixed obstacle moves (one per obstacle).
     pub motions: Vec<MotionSpec>,
     /// How the field's obstacles move, if they do.

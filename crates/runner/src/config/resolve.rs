@@ -59,6 +59,7 @@ pub(super) fn resolve(
     }
     let (obstacle_files, obstacles, motions) = obstacles(&file.scene, fail)?;
     let (field, field_motion) = field(&file.scene, start, goal, fail)?;
+    let forest = forest(&file.scene, start, goal, fail)?;
     let scene_movers = motions.iter().any(|m| m.moving);
     let cells = cells(&file, &planners, scene_movers, fail)?;
     let plots =
@@ -76,6 +77,7 @@ pub(super) fn resolve(
         start,
         goal,
         field,
+        forest,
         motions,
         field_motion,
         plots,
@@ -150,17 +152,20 @@ pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> 
                 return Err(fail(&at, message));
             }
         }
-        if let Some(field) = &experiment.file.scene.field
-            && field.keep_out < body
-        {
-            return Err(fail(
-                "scene.field.keep_out",
-                format!(
-                    "is {} m, below the vehicle's body radius of {body} m{in_cell}: a field obstacle could be \
-                     placed within the body radius of the start or goal pose",
-                    field.keep_out
-                ),
-            ));
+        let keep_outs = [
+            ("scene.field.keep_out", "a field obstacle", experiment.file.scene.field.as_ref().map(|f| f.keep_out)),
+            ("scene.forest.keep_out", "a tree", experiment.file.scene.forest.as_ref().map(|f| f.keep_out)),
+        ];
+        for (at, what, keep_out) in keep_outs {
+            if let Some(keep_out) = keep_out.filter(|k| *k < body) {
+                return Err(fail(
+                    at,
+                    format!(
+                        "is {keep_out} m, below the vehicle's body radius of {body} m{in_cell}: {what} could be \
+                         placed within the body radius of the start or goal pose"
+                    ),
+                ));
+            }
         }
     }
     Ok(())
@@ -438,6 +443,27 @@ pub(super) fn field(
     Ok((Some(spec), field_motion(f, fail)?))
 }
 
+/// The Poisson forest, checked.
+pub(super) fn forest(
+    scene: &SceneFile,
+    start: Pose,
+    goal: Pose,
+    fail: &Fail<'_>,
+) -> Result<Option<sensor::ForestSpec>, ExperimentError> {
+    let Some(f) = &scene.forest else { return Ok(None) };
+    if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
+        return Err(fail("scene.forest.keep_out", format!("must be finite and non-negative, got {}", f.keep_out)));
+    }
+    let spec = sensor::ForestSpec {
+        density: f.density,
+        radius: (f.radius[0], f.radius[1]),
+        region: (point(f.region[0]), point(f.region[1])),
+        keep_out: vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)],
+    };
+    spec.validate().map_err(|e| fail("scene.forest", e.to_string()))?;
+    Ok(Some(spec))
+}
+
 /// The cell every sweep starts from: the file's base values.
 pub(super) fn base_cell(file: &ExperimentFile, planners: &[PlannerSpec]) -> Cell {
     let (v, s) = (file.vehicle, file.sensor);
@@ -458,6 +484,7 @@ pub(super) fn base_cell(file: &ExperimentFile, planners: &[PlannerSpec]) -> Cell
         sensor_rate: s.rate,
         max_time: file.max_time,
         field_count: None,
+        forest_density: None,
         obstacle_speed: None,
         obstacle_heading: None,
         planners,
@@ -505,6 +532,7 @@ pub(super) fn cells(
                 let at = format!("sweep[{si}].{key}[{j}]");
                 match key {
                     SweepKey::FieldCount => check_field_count(file, values[j], &at, fail)?,
+                    SweepKey::ForestDensity => check_forest_density(file, values[j], &at, fail)?,
                     SweepKey::ObstacleSpeed | SweepKey::ObstacleHeading => {
                         check_obstacle_motion(file, scene_movers, *key, values[j], &at, fail)?;
                     }
@@ -567,6 +595,27 @@ pub(super) fn check_field_count(
         return Err(fail(at, format!("must be a whole number in 0..={}, got {x}", sensor::MAX_OBSTACLES)));
     }
     Ok(())
+}
+
+/// A forest density must be finite and non-negative, with a mean tree count within
+/// the sensor crate's limit, for a file with a forest.
+pub(super) fn check_forest_density(
+    file: &ExperimentFile,
+    v: SweepValue,
+    at: &str,
+    fail: &Fail<'_>,
+) -> Result<(), ExperimentError> {
+    let Some(f) = &file.scene.forest else {
+        return Err(fail(at, "forest_density needs a [scene.forest]".into()));
+    };
+    let density = v.number().unwrap_or(f64::NAN);
+    let spec = sensor::ForestSpec {
+        density,
+        radius: (f.radius[0], f.radius[1]),
+        region: (point(f.region[0]), point(f.region[1])),
+        keep_out: Vec::new(),
+    };
+    spec.validate().map_err(|e| fail(at, e.to_string()))
 }
 
 /// An obstacle speed must be finite and non-negative and a heading finite, for a file

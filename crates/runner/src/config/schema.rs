@@ -138,6 +138,9 @@ pub struct SceneFile {
     pub jitter: Option<JitterFile>,
     /// A seeded random field instead of (or besides) the fixed obstacles.
     pub field: Option<FieldFile>,
+    /// A seeded Poisson forest of round trees (besides the rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forest: Option<ForestFile>,
 }
 
 /// One `[[scene.obstacles]]` table as written. Its `shape` decides which keys
@@ -348,6 +351,21 @@ pub struct JitterFile {
     /// Scale uniform in `[1 - scale, 1 + scale]`.
     #[serde(default)]
     pub scale: f64,
+}
+
+/// A Poisson forest ([`sensor::ForestSpec`]).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForestFile {
+    /// Trees per square metre.
+    pub density: f64,
+    /// `[min, max]` tree radius, metres.
+    pub radius: [f64; 2],
+    /// `[[min_x, min_y], [max_x, max_y]]`: where the tree centres lie.
+    pub region: [[f64; 2]; 2],
+    /// Radius of the discs around start and goal no tree may touch, metres.
+    #[serde(default)]
+    pub keep_out: f64,
 }
 
 /// A random field.

@@ -263,6 +263,33 @@ fn motion_and_planner_cases() -> Vec<Case> {
             true,
         ),
         ("an unknown shape", with("[[scene.obstacles]]\nshape = \"hexagon\""), "unknown shape \"hexagon\"", true),
+        (
+            "forest_density without a forest",
+            with("[[sweep]]\nname = \"s\"\nforest_density = [0.01]"),
+            "forest_density needs a [scene.forest]",
+            true,
+        ),
+        (
+            "a negative forest density",
+            with("[scene.forest]\ndensity = -0.1\nradius = [0.3, 1.0]\nregion = [[10.0, -5.0], [50.0, 5.0]]"),
+            "scene.forest`: density must be in [0, ∞) trees per m², got -0.1",
+            true,
+        ),
+        (
+            "a forest too dense",
+            with("[scene.forest]\ndensity = 100.0\nradius = [0.3, 1.0]\nregion = [[10.0, -5.0], [50.0, 5.0]]"),
+            "mean tree count",
+            true,
+        ),
+        (
+            "a forest keep-out below the body radius",
+            with(
+                "[vehicle]\nbody_radius = 1.0\n\n[scene.forest]\ndensity = 0.01\nradius = [0.3, 1.0]\n\
+                 region = [[10.0, -5.0], [50.0, 5.0]]\nkeep_out = 0.5",
+            ),
+            "scene.forest.keep_out`: is 0.5 m, below the vehicle's body radius of 1 m",
+            true,
+        ),
         ("name with a slash", BASE.replace("name = \"t\"", "name = \"../t\""), "plain, non-empty folder name", true),
     ]
 }

@@ -77,9 +77,17 @@ fn with_unknown(table: &str) -> String {
 /// The loader's keys of every table the guide documents.
 fn loader_tables() -> BTreeMap<String, BTreeSet<String>> {
     let mut out = BTreeMap::new();
-    for table in
-        ["top level", "[seeds]", "[scene]", "[scene.jitter]", "[scene.field]", "[vehicle]", "[sensor]", "[[plots]]"]
-    {
+    for table in [
+        "top level",
+        "[seeds]",
+        "[scene]",
+        "[scene.jitter]",
+        "[scene.field]",
+        "[scene.forest]",
+        "[vehicle]",
+        "[sensor]",
+        "[[plots]]",
+    ] {
         out.insert(table.to_string(), expected(&with_unknown(table)));
     }
     let shapes = format!("{BASE}\n[scene.field]\ncount = 1\nregion = [[0.0, 0.0], [1.0, 1.0]]\nsize = [1.0, 1.0]\n");
