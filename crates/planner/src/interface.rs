@@ -41,11 +41,12 @@ pub enum Decision {
     /// clamps it to `[-1/r, 1/r]`.
     Steer(f64),
     /// The planner cannot go on (a planner bridged from another language whose code
-    /// raised, say): the flight ends at this tick, before flying it
-    /// ([`crate::Flight::step`] returns at once, [`crate::Flight::failure`] says why),
-    /// and [`crate::fly_planner`] returns [`crate::ConfigError::PlannerFailed`] with
-    /// this message instead of a log.
-    Fail(String),
+    /// raised, say; [`Planner::failure`] says why): the flight ends at this tick,
+    /// before flying it ([`crate::Flight::step`] returns at once,
+    /// [`crate::Flight::failure`] holds the reason), and [`crate::fly_planner`] returns
+    /// [`crate::ConfigError::PlannerFailed`] instead of a log. (A unit variant, so
+    /// that a decision stays as cheap to move as before.)
+    Fail,
 }
 
 /// How an episode begins.
@@ -55,8 +56,8 @@ pub enum Begin {
     Follow(Path),
     /// There is no path at all: the episode ends at once (as a timeout).
     NoPath,
-    /// The planner cannot begin ([`Decision::Fail`]).
-    Fail(String),
+    /// The planner cannot begin ([`Decision::Fail`]; [`Planner::failure`] says why).
+    Fail,
 }
 
 impl Begin {
@@ -179,6 +180,11 @@ pub trait Planner {
 
     /// Its counters so far.
     fn counters(&self) -> Counters;
+
+    /// Why it answered [`Decision::Fail`] or [`Begin::Fail`] (`None`: it never does).
+    fn failure(&self) -> Option<String> {
+        None
+    }
 
     /// The plans it made so far after the first, in order (for logs and plots; empty
     /// if it reports none).

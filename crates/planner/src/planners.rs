@@ -240,7 +240,7 @@ pub fn reference_path(world: &World, (start, goal): (Pose, Pose), vehicle: &Vehi
     };
     match known.begin(start, goal) {
         Begin::Follow(path) => Some(path),
-        Begin::NoPath | Begin::Fail(_) => None,
+        Begin::NoPath | Begin::Fail => None,
     }
 }
 
@@ -319,6 +319,10 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
 
     fn note(&self) -> TickNote {
         (**self).note()
+    }
+
+    fn failure(&self) -> Option<String> {
+        (**self).failure()
     }
 }
 

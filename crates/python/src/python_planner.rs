@@ -298,8 +298,8 @@ fn decision(d: &Bound<'_, PyAny>, pose: Pose) -> PyResult<Decision> {
 
 impl Planner for PyPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
-        if let Some(why) = &self.failed {
-            return Begin::Fail(why.clone());
+        if self.failed.is_some() {
+            return Begin::Fail;
         }
         Python::attach(|py| {
             let obj = self.obj.as_ref().expect("made when not failed").clone_ref(py);
@@ -319,7 +319,10 @@ impl Planner for PyPlanner {
                     ))),
                 }
             })();
-            begun.unwrap_or_else(|e| Begin::Fail(self.fail(py, e)))
+            begun.unwrap_or_else(|e| {
+                self.fail(py, e);
+                Begin::Fail
+            })
         })
     }
 
@@ -328,8 +331,8 @@ impl Planner for PyPlanner {
     }
 
     fn tick(&mut self, o: &planner::Observation<'_>) -> Decision {
-        if let Some(why) = &self.failed {
-            return Decision::Fail(why.clone());
+        if self.failed.is_some() {
+            return Decision::Fail;
         }
         Python::attach(|py| {
             let obj = self.obj.as_ref().expect("made when not failed").clone_ref(py);
@@ -340,12 +343,19 @@ impl Planner for PyPlanner {
                 self.read_counters(obj.bind(py))?;
                 Ok(d)
             })();
-            decided.unwrap_or_else(|e| Decision::Fail(self.fail(py, e)))
+            decided.unwrap_or_else(|e| {
+                self.fail(py, e);
+                Decision::Fail
+            })
         })
     }
 
     fn counters(&self) -> Counters {
         self.counters
+    }
+
+    fn failure(&self) -> Option<String> {
+        self.failed.clone()
     }
 }
 

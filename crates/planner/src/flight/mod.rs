@@ -428,8 +428,8 @@ impl<'w, P: Planner> Flight<'w, P> {
                 (path, done)
             }
             Begin::NoPath => (Path::new(start.heading, []), Some(Outcome::Timeout)),
-            Begin::Fail(message) => {
-                failure = Some(message);
+            Begin::Fail => {
+                failure = Some(planner.failure().unwrap_or_else(|| "the planner could not begin".into()));
                 (Path::new(start.heading, []), Some(Outcome::Timeout))
             }
         };
@@ -557,7 +557,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             Decision::Turn(Turn::Left) => TickDecision::TurnLeft,
             Decision::Turn(Turn::Right) => TickDecision::TurnRight,
             Decision::Steer(_) => TickDecision::Steer,
-            Decision::Fail(_) => TickDecision::Keep,
+            Decision::Fail => TickDecision::Keep,
         });
         self.act(decision);
     }
@@ -571,8 +571,8 @@ impl<'w, P: Planner> Flight<'w, P> {
                 self.switch(Mode::Follow { path, s: 0.0 });
             }
             Decision::Turn(turn) => self.steer_arc(r, turn),
-            Decision::Fail(message) => {
-                self.failure = Some(message);
+            Decision::Fail => {
+                self.failure = Some(self.planner.failure().unwrap_or_else(|| "the planner failed".into()));
                 self.done = Some(Outcome::Timeout);
             }
             Decision::Steer(k) => {

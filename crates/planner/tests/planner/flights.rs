@@ -229,3 +229,52 @@ fn riding_an_inflated_circle_at_exactly_the_body_radius_is_a_collision() {
     let clear = flight(1.0 + 1e-6);
     assert_eq!(clear.outcome, Outcome::Success, "{:?}", clear.metrics);
 }
+
+/// A planner that gives up after `after` ticks ([`planner::Decision::Fail`]).
+struct GivesUp {
+    after: u32,
+    ticks: u32,
+}
+
+impl planner::Planner for GivesUp {
+    fn begin(&mut self, start: Pose, goal: Pose) -> planner::Begin {
+        if self.after == 0 { planner::Begin::Fail } else { planner::Begin::dubins(start, goal, 5.0) }
+    }
+
+    fn tick(&mut self, _: &planner::Observation<'_>) -> planner::Decision {
+        self.ticks += 1;
+        if self.ticks >= self.after { planner::Decision::Fail } else { planner::Decision::Keep }
+    }
+
+    fn counters(&self) -> planner::Counters {
+        planner::Counters::default()
+    }
+
+    fn failure(&self) -> Option<String> {
+        Some(format!("gave up after {} ticks", self.ticks))
+    }
+}
+
+/// A planner that fails stops the flight where it is, with its reason and no log,
+/// whether it fails at a tick or at the start.
+#[test]
+fn a_planner_that_fails_stops_the_flight_with_its_reason() {
+    let world = World::new(Vec::new());
+    let setup = config(5.0, 15.0, EstimatorConfig::default()).setup();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut flight =
+        planner::Flight::with_planner(&world, start(), goal(), setup, GivesUp { after: 10, ticks: 0 }).unwrap();
+    for _ in 0..9 {
+        assert_eq!(flight.step(&mut rng), None);
+    }
+    let before = flight.pose();
+    assert_eq!(flight.step(&mut rng), Some(Outcome::Timeout));
+    assert_eq!(flight.pose(), before, "nothing is flown after the planner fails");
+    assert_eq!(flight.failure(), Some("gave up after 10 ticks"));
+    let flight = planner::Flight::with_planner(&world, start(), goal(), setup, GivesUp { after: 3, ticks: 0 }).unwrap();
+    let e = planner::fly_planner(flight, &mut rng, |_| {}).unwrap_err();
+    assert_eq!(e, planner::ConfigError::PlannerFailed("gave up after 3 ticks".into()));
+    let flight = planner::Flight::with_planner(&world, start(), goal(), setup, GivesUp { after: 0, ticks: 0 }).unwrap();
+    let e = planner::fly_planner(flight, &mut rng, |_| {}).unwrap_err();
+    assert_eq!(e, planner::ConfigError::PlannerFailed("gave up after 0 ticks".into()));
+}
