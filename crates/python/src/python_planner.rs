@@ -47,7 +47,9 @@ thread_local! {
 /// stays between calls. Without one, every `Python::attach` from a thread Python did
 /// not make creates a thread state and destroys it on release, and the first call on
 /// a fresh one allocates its frame stack: measured, 37 µs of a 38 µs tick went there.
-/// Called outside any `Python::attach`, once per thread.
+/// Called outside any `Python::attach`, once per thread. The thread state is never
+/// freed: a few kilobytes per worker thread of each run that flies a Python planner,
+/// reclaimed when the interpreter exits.
 #[allow(unsafe_code)]
 fn keep_thread_state() {
     KEPT.with(|kept| {
