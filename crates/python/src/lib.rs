@@ -179,16 +179,6 @@ impl PyExperiment {
         (self.inner.file.seeds.start, self.inner.file.seeds.count)
     }
 
-    /// The `class` each planner of kind `python` names, by planner name.
-    fn python_classes(&self) -> Vec<(String, String)> {
-        self.inner
-            .planners
-            .iter()
-            .filter(|p| p.kind.name() == "python")
-            .filter_map(|p| Some((p.name.clone(), p.keys.get("class")?.as_str()?.to_string())))
-            .collect()
-    }
-
     /// Runs every episode into `out` as `runner FILE --out OUT` does (the GIL released
     /// while Rust planners fly; a Python planner's episodes take it at every tick),
     /// with `planners` the classes of the experiment's `python` planners. Returns the
@@ -203,7 +193,7 @@ impl PyExperiment {
         progress: bool,
         planners: Option<Bound<'_, pyo3::types::PyDict>>,
     ) -> PyResult<PathBuf> {
-        let supplied = python_planner::supply(py, &self.inner, planners.as_ref())?;
+        let supplied = python_planner::supply(&self.inner, planners.as_ref())?;
         let total = self.inner.episode_count();
         let done = std::sync::atomic::AtomicU64::new(0);
         let tell = |n: u64| {
@@ -253,15 +243,13 @@ impl PyExperiment {
                     start + count
                 ))
             })?;
-        let supplied = python_planner::supply(py, e, planners.as_ref())?;
+        let supplied = python_planner::supply(e, planners.as_ref())?;
         let replayed = py.detach(|| runner::replay::replay(e, id, true, None));
         drop(supplied);
         let r = replayed.map_err(|err| python_planner::raise(py, 1, &err))?;
         let record = r.episode.record.fields().into_iter().map(|(k, v)| (k.to_string(), v)).collect();
-        let file = std::env::temp_dir().join(format!("dubins_avoid_trace_{}_{id:?}.csv", std::process::id()));
-        runner::replay::write_trace(&file, &r).map_err(|err| PyRuntimeError::new_err(err.to_string()))?;
-        let trace = std::fs::read_to_string(&file).map_err(|err| PyRuntimeError::new_err(err.to_string()));
-        let _ = std::fs::remove_file(&file);
+        let trace = runner::replay::trace_csv(&r).map_err(|err| PyRuntimeError::new_err(err.to_string()))?;
+        let trace = String::from_utf8(trace).map_err(|err| PyRuntimeError::new_err(err.to_string()));
         Ok((record, trace?))
     }
 }

@@ -124,7 +124,6 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 /// # Errors
 /// `ValueError` naming a class that is not supplied or not callable.
 pub(crate) fn supply(
-    py: Python<'_>,
     experiment: &runner::config::Experiment,
     planners: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Supplied> {
@@ -145,7 +144,6 @@ pub(crate) fn supply(
     }
     *lock(&FAILURE) = None;
     *lock(&SUPPLIED) = supplied;
-    let _ = py;
     Ok(Supplied)
 }
 

@@ -120,6 +120,15 @@ impl TraceRow {
 /// # Errors
 /// An I/O error.
 pub fn write_trace(file: &FsPath, r: &Replay) -> anyhow::Result<()> {
+    crate::output::write(file, &trace_csv(r)?)
+}
+
+/// The trace as CSV text: one row per tick (the pose where the sensor was read), then
+/// the end pose.
+///
+/// # Errors
+/// A record that cannot be written (none in practice).
+pub fn trace_csv(r: &Replay) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for t in &r.ticks {
         w.serialize(TraceRow::of(t))?;
@@ -127,7 +136,7 @@ pub fn write_trace(file: &FsPath, r: &Replay) -> anyhow::Result<()> {
     // The end pose: a tick with nothing sensed or decided.
     let end = Tick::at(r.episode.log.metrics.flight_time, r.episode.log.end);
     w.serialize(TraceRow::of(&end))?;
-    crate::output::write(file, &w.into_inner().context("trace buffer")?)
+    w.into_inner().context("trace buffer")
 }
 
 /// Where a collision episode touched: the first point of its last tick's motion that

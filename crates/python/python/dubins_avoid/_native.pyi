@@ -76,7 +76,6 @@ class _Experiment:
     cell_count: int
     planner_names: List[str]
     seeds: Tuple[int, int]
-    def python_classes(self) -> List[Tuple[str, str]]: ...
     def run(
         self,
         out: Path,

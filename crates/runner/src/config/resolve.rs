@@ -454,12 +454,8 @@ pub(super) fn forest(
     if !(f.keep_out.is_finite() && f.keep_out >= 0.0) {
         return Err(fail("scene.forest.keep_out", format!("must be finite and non-negative, got {}", f.keep_out)));
     }
-    let spec = sensor::ForestSpec {
-        density: f.density,
-        radius: (f.radius[0], f.radius[1]),
-        region: (point(f.region[0]), point(f.region[1])),
-        keep_out: vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)],
-    };
+    let keep_out = vec![Circle::new(start.position, f.keep_out), Circle::new(goal.position, f.keep_out)];
+    let spec = f.spec(f.density, keep_out);
     spec.validate().map_err(|e| fail("scene.forest", e.to_string()))?;
     Ok(Some(spec))
 }
@@ -608,14 +604,7 @@ pub(super) fn check_forest_density(
     let Some(f) = &file.scene.forest else {
         return Err(fail(at, "forest_density needs a [scene.forest]".into()));
     };
-    let density = v.number().unwrap_or(f64::NAN);
-    let spec = sensor::ForestSpec {
-        density,
-        radius: (f.radius[0], f.radius[1]),
-        region: (point(f.region[0]), point(f.region[1])),
-        keep_out: Vec::new(),
-    };
-    spec.validate().map_err(|e| fail(at, e.to_string()))
+    f.spec(v.number().unwrap_or(f64::NAN), Vec::new()).validate().map_err(|e| fail(at, e.to_string()))
 }
 
 /// An obstacle speed must be finite and non-negative and a heading finite, for a file

@@ -368,6 +368,21 @@ pub struct ForestFile {
     pub keep_out: f64,
 }
 
+impl ForestFile {
+    /// The forest at `density` with `keep_out` discs.
+    pub(super) fn spec(&self, density: f64, keep_out: Vec<Circle>) -> sensor::ForestSpec {
+        sensor::ForestSpec {
+            density,
+            radius: (self.radius[0], self.radius[1]),
+            region: (
+                DVec2::new(self.region[0][0], self.region[0][1]),
+                DVec2::new(self.region[1][0], self.region[1][1]),
+            ),
+            keep_out,
+        }
+    }
+}
+
 /// A random field.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
