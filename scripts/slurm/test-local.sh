@@ -69,15 +69,20 @@ cargo build --release --quiet -p runner
 # submit.sh finds the runner it builds where cargo puts it, CARGO_TARGET_DIR included.
 [[ $(CARGO_TARGET_DIR=/scratch/elsewhere scripts/slurm/target-dir.sh) == /scratch/elsewhere ]] ||
     fail "target-dir.sh does not follow CARGO_TARGET_DIR"
-export RUNNER_BIN=$(scripts/slurm/target-dir.sh)/release/runner
-"$RUNNER_BIN" "$EXP" --out "$WORK/single" --no-progress
+BUILT=$(scripts/slurm/target-dir.sh)
+"$BUILT/release/runner" "$EXP" --out "$WORK/single" --no-progress
 
 t0=$SECONDS
 scripts/slurm/local-cluster.sh start >/dev/null
 echo "slurm test: cluster up in $((SECONDS - t0)) s (packages included)"
 
 t0=$SECONDS
-ids=$(scripts/slurm/submit.sh "$EXP" "$N" "$WORK/array")
+# submit.sh builds the runner and finds it itself, with CARGO_TARGET_DIR a folder
+# outside the checkout (a link to this build's folder, so nothing is rebuilt).
+ln -s "$BUILT" "$WORK/scratch-target"
+ids=$(env -u RUNNER_BIN CARGO_TARGET_DIR="$WORK/scratch-target" scripts/slurm/submit.sh "$EXP" "$N" "$WORK/array")
+cmp -s "$BUILT/release/runner" "$WORK/array/bin/runner" ||
+    fail "submit.sh did not copy the runner cargo built into CARGO_TARGET_DIR"
 merge=$(id_of merge <<<"$ids")
 wait_for "$(id_of array <<<"$ids")"
 wait_for "$merge"

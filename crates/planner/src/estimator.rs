@@ -10,7 +10,6 @@
 use geometry::{Circle, CircleMoments, DVec2, circumcircle, convex_hull, min_enclosing_circle};
 
 use crate::error::{ConfigError, ConfigField, check_positive};
-use crate::names::Named;
 
 /// Points of a circumcircle fit must be pairwise at least this far apart, metres.
 pub const FIT_MIN_SPACING: f64 = 0.5;
@@ -36,21 +35,11 @@ pub enum Fit {
     LeastSquares,
 }
 
-impl Named for Fit {
-    const WHAT: &'static str = "fit";
-    const ALL: &'static [Fit] = &[Fit::None, Fit::Circumcircle, Fit::LeastSquares];
-
-    /// The TOML / CSV name: `none`, `circumcircle`, `least_squares`.
-    fn name(self) -> &'static str {
-        match self {
-            Fit::None => "none",
-            Fit::Circumcircle => "circumcircle",
-            Fit::LeastSquares => "least_squares",
-        }
-    }
-}
-
-crate::impl_named!(Fit);
+crate::named!(Fit, "fit", {
+    None => "none",
+    Circumcircle => "circumcircle",
+    LeastSquares => "least_squares",
+});
 
 /// The estimator's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -38,6 +38,27 @@ pub struct UnknownName {
     pub valid: String,
 }
 
+/// Implements [`Named`] from a list of variants and their names, in the order of
+/// [`Named::ALL`], then [`impl_named!`]:
+/// `named!(Fit, "fit", { None => "none", Circumcircle => "circumcircle" });`
+#[macro_export]
+macro_rules! named {
+    ($t:ident, $what:literal, { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $crate::Named for $t {
+            const WHAT: &'static str = $what;
+            const ALL: &'static [$t] = &[$($t::$variant),+];
+
+            fn name(self) -> &'static str {
+                match self {
+                    $($t::$variant => $name),+
+                }
+            }
+        }
+
+        $crate::impl_named!($t);
+    };
+}
+
 /// Implements `Display` and `FromStr` (and, with the `serde` feature, `Serialize` and
 /// `Deserialize` as the name) for a [`Named`] enum.
 #[macro_export]

@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SensorError, finite, positive};
 use crate::motion::Motion;
-use crate::obstacle::Obstacle;
+use crate::obstacle::{Arms, Obstacle};
 use crate::world::World;
 
 /// The most obstacles a field may ask for: placement is quadratic in the count, and
@@ -197,14 +197,14 @@ impl FieldSpec {
                 // Square bounding box of half-diagonal `size`.
                 let side = size * std::f64::consts::SQRT_2;
                 let thickness = side * rng.random_range(0.3..=0.5);
-                Obstacle::l_shape(center, side, side, thickness, rotation)
+                Obstacle::l_shape(Arms { center, width: side, height: side, thickness, rotation })
             }
             _ => {
                 let aspect: f64 = rng.random_range(0.5..=1.0);
                 let angle = libm::atan(aspect);
                 let (w, h) = (2.0 * size * libm::cos(angle), 2.0 * size * libm::sin(angle));
                 let thickness = w.min(h) * rng.random_range(0.2..=0.3);
-                Obstacle::u_shape(center, w, h, thickness, rotation)
+                Obstacle::u_shape(Arms { center, width: w, height: h, thickness, rotation })
             }
         }
     }

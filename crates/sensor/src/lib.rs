@@ -42,7 +42,7 @@ pub use field::{FieldMotion, FieldSpec, MAX_ATTEMPTS, MAX_OBSTACLES, ShapeMix};
 pub use forest::ForestSpec;
 pub use motion::Motion;
 pub use moving::{MOVING_TOLERANCE, swept_distance};
-pub use obstacle::{Footprint, Obstacle, ObstacleKind};
+pub use obstacle::{Arms, Footprint, Obstacle, ObstacleKind};
 pub use polygon::Polygon;
 pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig, SensorConfigError, SensorField};
 pub use world::{CONTACT_EPS, ObstacleId, RayHit, World};

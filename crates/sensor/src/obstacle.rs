@@ -114,39 +114,28 @@ impl Obstacle {
         Obstacle::from_polygon(Polygon::new(vertices)?)
     }
 
-    /// An L shape: a `width` x `height` box with the upper-right part removed, arms
-    /// `thickness` thick, its bounding box centred on `center`, then rotated.
+    /// An L shape: an `arms.width` x `arms.height` box with the upper-right part
+    /// removed, arms `arms.thickness` thick, its bounding box centred on `arms.center`,
+    /// then rotated by `arms.rotation`.
     ///
     /// # Errors
     /// [`SensorError`] for non-positive sizes or a thickness not below both sides.
-    pub fn l_shape(
-        center: DVec2,
-        width: f64,
-        height: f64,
-        thickness: f64,
-        rotation: f64,
-    ) -> Result<Obstacle, SensorError> {
-        arm_sizes(width, height, thickness)?;
-        let (hw, hh, t) = (width / 2.0, height / 2.0, thickness);
-        let local = [(-hw, -hh), (hw, -hh), (hw, -hh + t), (-hw + t, -hh + t), (-hw + t, hh), (-hw, hh)];
-        Obstacle::polygon(local.map(|(x, y)| center + rotate(DVec2::new(x, y), rotation)).to_vec())
+    pub fn l_shape(arms: Arms) -> Result<Obstacle, SensorError> {
+        arm_sizes(arms.width, arms.height, arms.thickness)?;
+        let (hw, hh, t) = (arms.width / 2.0, arms.height / 2.0, arms.thickness);
+        arms.place(&[(-hw, -hh), (hw, -hh), (hw, -hh + t), (-hw + t, -hh + t), (-hw + t, hh), (-hw, hh)])
     }
 
-    /// A U shape: a `width` x `height` box with a pocket open towards local +y (before
-    /// rotation), walls `thickness` thick, its bounding box centred on `center`.
+    /// A U shape: an `arms.width` x `arms.height` box with a pocket open towards
+    /// local +y (before rotation), walls `arms.thickness` thick, its bounding box
+    /// centred on `arms.center`.
     ///
     /// # Errors
     /// [`SensorError`] for non-positive sizes or walls that leave no pocket.
-    pub fn u_shape(
-        center: DVec2,
-        width: f64,
-        height: f64,
-        thickness: f64,
-        rotation: f64,
-    ) -> Result<Obstacle, SensorError> {
-        arm_sizes(width / 2.0, height, thickness)?;
-        let (hw, hh, t) = (width / 2.0, height / 2.0, thickness);
-        let local = [
+    pub fn u_shape(arms: Arms) -> Result<Obstacle, SensorError> {
+        arm_sizes(arms.width / 2.0, arms.height, arms.thickness)?;
+        let (hw, hh, t) = (arms.width / 2.0, arms.height / 2.0, arms.thickness);
+        arms.place(&[
             (-hw, -hh),
             (hw, -hh),
             (hw, hh),
@@ -155,8 +144,7 @@ impl Obstacle {
             (-hw + t, -hh + t),
             (-hw + t, hh),
             (-hw, hh),
-        ];
-        Obstacle::polygon(local.map(|(x, y)| center + rotate(DVec2::new(x, y), rotation)).to_vec())
+        ])
     }
 
     fn from_polygon(polygon: Polygon) -> Result<Obstacle, SensorError> {
@@ -297,6 +285,29 @@ impl Obstacle {
     }
 }
 
+/// The size and placement of an L or U shape ([`Obstacle::l_shape`],
+/// [`Obstacle::u_shape`]), metres and radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arms {
+    /// The centre of the bounding box.
+    pub center: DVec2,
+    /// The bounding box's width along local x.
+    pub width: f64,
+    /// The bounding box's height along local y.
+    pub height: f64,
+    /// How thick each arm or wall is.
+    pub thickness: f64,
+    /// The rotation about `center`, counter-clockwise.
+    pub rotation: f64,
+}
+
+impl Arms {
+    /// The simple polygon through `local` vertices, rotated and moved to the centre.
+    fn place(&self, local: &[(f64, f64)]) -> Result<Obstacle, SensorError> {
+        Obstacle::polygon(local.iter().map(|&(x, y)| self.center + rotate(DVec2::new(x, y), self.rotation)).collect())
+    }
+}
+
 fn arm_sizes(width: f64, height: f64, thickness: f64) -> Result<(), SensorError> {
     positive("shape width", width)?;
     positive("shape height", height)?;
@@ -326,15 +337,20 @@ mod tests {
 
     #[test]
     fn l_and_u_are_non_convex() {
-        let l = Obstacle::l_shape(DVec2::ZERO, 4.0, 4.0, 1.0, 0.0).unwrap();
-        let u = Obstacle::u_shape(DVec2::ZERO, 6.0, 4.0, 1.0, 0.0).unwrap();
+        let l = Obstacle::l_shape(Arms { center: DVec2::ZERO, width: 4.0, height: 4.0, thickness: 1.0, rotation: 0.0 })
+            .unwrap();
+        let u = Obstacle::u_shape(Arms { center: DVec2::ZERO, width: 6.0, height: 4.0, thickness: 1.0, rotation: 0.0 })
+            .unwrap();
         assert_eq!(l.kind(), ObstacleKind::Polygon);
         assert_eq!(u.kind(), ObstacleKind::Polygon);
         // The U's pocket is free; its floor is not.
         assert!(!u.contains(DVec2::new(0.0, 1.0)));
         assert!(u.contains(DVec2::new(0.0, -1.5)));
         assert!(!l.contains(DVec2::new(1.0, 1.0)));
-        assert!(Obstacle::u_shape(DVec2::ZERO, 2.0, 4.0, 1.0, 0.0).is_err());
+        assert!(
+            Obstacle::u_shape(Arms { center: DVec2::ZERO, width: 2.0, height: 4.0, thickness: 1.0, rotation: 0.0 })
+                .is_err()
+        );
     }
 
     #[test]

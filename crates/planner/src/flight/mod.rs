@@ -17,7 +17,6 @@ use sensor::{RangeSensor, SensorConfig, World};
 
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive};
 use crate::interface::{Begin, Decision, Observation, PlanEvent, Planner};
-use crate::names::Named;
 
 mod events;
 
@@ -61,19 +60,10 @@ pub enum Stepping {
     Events,
 }
 
-impl Named for Stepping {
-    const WHAT: &'static str = "stepping";
-    const ALL: &'static [Stepping] = &[Stepping::Events, Stepping::Ticks];
-
-    fn name(self) -> &'static str {
-        match self {
-            Stepping::Ticks => "ticks",
-            Stepping::Events => "events",
-        }
-    }
-}
-
-crate::impl_named!(Stepping);
+crate::named!(Stepping, "stepping", {
+    Events => "events",
+    Ticks => "ticks",
+});
 
 /// Everything an episode needs besides the world, the poses and the planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,21 +110,11 @@ pub enum Outcome {
     Timeout,
 }
 
-impl Named for Outcome {
-    const WHAT: &'static str = "outcome";
-    const ALL: &'static [Outcome] = &[Outcome::Success, Outcome::Collision, Outcome::Timeout];
-
-    /// The CSV name: `success`, `collision`, `timeout`.
-    fn name(self) -> &'static str {
-        match self {
-            Outcome::Success => "success",
-            Outcome::Collision => "collision",
-            Outcome::Timeout => "timeout",
-        }
-    }
-}
-
-crate::impl_named!(Outcome);
+crate::named!(Outcome, "outcome", {
+    Success => "success",
+    Collision => "collision",
+    Timeout => "timeout",
+});
 
 /// The numbers of design §7.5 for one episode: all deterministic (compute time is in
 /// [`Timing`]).
@@ -190,29 +170,13 @@ pub enum TickDecision {
     Steer,
 }
 
-impl Named for TickDecision {
-    const WHAT: &'static str = "decision";
-    const ALL: &'static [TickDecision] = &[
-        TickDecision::Keep,
-        TickDecision::Follow,
-        TickDecision::TurnLeft,
-        TickDecision::TurnRight,
-        TickDecision::Steer,
-    ];
-
-    /// The trace name: `keep`, `follow`, `turn_left`, `turn_right`, `steer`.
-    fn name(self) -> &'static str {
-        match self {
-            TickDecision::Keep => "keep",
-            TickDecision::Follow => "follow",
-            TickDecision::TurnLeft => "turn_left",
-            TickDecision::TurnRight => "turn_right",
-            TickDecision::Steer => "steer",
-        }
-    }
-}
-
-crate::impl_named!(TickDecision);
+crate::named!(TickDecision, "decision", {
+    Keep => "keep",
+    Follow => "follow",
+    TurnLeft => "turn_left",
+    TurnRight => "turn_right",
+    Steer => "steer",
+});
 
 /// What one tick did, for traces: a plain value the flight overwrites every tick
 /// (nothing is allocated for it).

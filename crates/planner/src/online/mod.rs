@@ -15,7 +15,6 @@ use crate::describe::{self, Description, Key, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative, check_positive, check_safe_distance};
 use crate::estimator::{CoreKind, Estimate, EstimatorConfig, Fit, Sighting, TrackPoints, estimate, with_radius};
 use crate::interface::{Decision, EventNote, PlanEvent};
-use crate::names::Named;
 use crate::tangent_graph::{GUARD_MARGIN, TangentGraph, shrunk_avoidance};
 use crate::velocity::{CentreSums, RateWindow};
 
@@ -212,20 +211,10 @@ pub enum Memory {
     All,
 }
 
-impl Named for Memory {
-    const WHAT: &'static str = "memory";
-    const ALL: &'static [Memory] = &[Memory::Current, Memory::All];
-
-    /// The TOML / CSV name: `current` or `all`.
-    fn name(self) -> &'static str {
-        match self {
-            Memory::Current => "current",
-            Memory::All => "all",
-        }
-    }
-}
-
-crate::impl_named!(Memory);
+crate::named!(Memory, "memory", {
+    Current => "current",
+    All => "all",
+});
 
 /// Whether the online planner predicts where obstacles will be (design §10).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -239,20 +228,10 @@ pub enum Prediction {
     ConstantVelocity,
 }
 
-impl Named for Prediction {
-    const WHAT: &'static str = "prediction";
-    const ALL: &'static [Prediction] = &[Prediction::None, Prediction::ConstantVelocity];
-
-    /// The TOML name: `none` or `constant_velocity`.
-    fn name(self) -> &'static str {
-        match self {
-            Prediction::None => "none",
-            Prediction::ConstantVelocity => "constant_velocity",
-        }
-    }
-}
-
-crate::impl_named!(Prediction);
+crate::named!(Prediction, "prediction", {
+    None => "none",
+    ConstantVelocity => "constant_velocity",
+});
 
 /// A track whose velocity estimate moves by more than this from the one its estimate
 /// was planned with is planned again, m/s.

@@ -42,8 +42,8 @@ pub(super) fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::Senso
         ShapeFile::Rectangle(r) => Obstacle::rectangle(point(r.center), r.width, r.height, r.rotation),
         ShapeFile::ConvexPolygon(p) => Obstacle::convex_polygon(p.vertices.iter().map(|v| point(*v)).collect()),
         ShapeFile::Polygon(p) => Obstacle::polygon(p.vertices.iter().map(|v| point(*v)).collect()),
-        ShapeFile::LShape(a) => Obstacle::l_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
-        ShapeFile::UShape(a) => Obstacle::u_shape(point(a.center), a.width, a.height, a.thickness, a.rotation),
+        ShapeFile::LShape(a) => Obstacle::l_shape(a.arms()),
+        ShapeFile::UShape(a) => Obstacle::u_shape(a.arms()),
     }
 }
 

@@ -227,6 +227,20 @@ pub struct ArmsFile {
     pub rotation: f64,
 }
 
+impl ArmsFile {
+    /// As the sensor's [`sensor::Arms`].
+    pub fn arms(&self) -> sensor::Arms {
+        let [x, y] = self.center;
+        sensor::Arms {
+            center: DVec2::new(x, y),
+            width: self.width,
+            height: self.height,
+            thickness: self.thickness,
+            rotation: self.rotation,
+        }
+    }
+}
+
 /// How a fixed obstacle moves: the keys every shape takes.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

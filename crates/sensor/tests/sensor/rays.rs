@@ -3,7 +3,7 @@
 use std::f64::consts::{FRAC_PI_4, SQRT_2};
 
 use geometry::DVec2;
-use sensor::{Obstacle, ObstacleId, World};
+use sensor::{Arms, Obstacle, ObstacleId, World};
 
 fn hit(obstacle: Obstacle, origin: DVec2, direction: DVec2) -> Option<(f64, DVec2, DVec2)> {
     let world = World::new(vec![obstacle]);
@@ -56,7 +56,8 @@ fn convex_polygon_triangle() {
 #[test]
 fn l_shape_ray_passes_the_notch() {
     // L in [-2,2]² with the upper-right removed (arms 1 thick).
-    let l = Obstacle::l_shape(DVec2::ZERO, 4.0, 4.0, 1.0, 0.0).unwrap();
+    let l = Obstacle::l_shape(Arms { center: DVec2::ZERO, width: 4.0, height: 4.0, thickness: 1.0, rotation: 0.0 })
+        .unwrap();
     // From the right at y = 1: through the notch to the vertical arm's face x = -1.
     let (d, p, n) = hit(l.clone(), DVec2::new(10.0, 1.0), -DVec2::X).unwrap();
     assert!((d - 11.0).abs() < 1e-12 && close(p, DVec2::new(-1.0, 1.0)) && close(n, DVec2::X));
@@ -68,7 +69,8 @@ fn l_shape_ray_passes_the_notch() {
 #[test]
 fn u_shape_pocket_floor() {
     // 6 x 4 U open towards +y, walls 1 thick: the pocket floor is at y = -1.
-    let u = Obstacle::u_shape(DVec2::ZERO, 6.0, 4.0, 1.0, 0.0).unwrap();
+    let u = Obstacle::u_shape(Arms { center: DVec2::ZERO, width: 6.0, height: 4.0, thickness: 1.0, rotation: 0.0 })
+        .unwrap();
     let (d, p, n) = hit(u.clone(), DVec2::new(0.0, 10.0), -DVec2::Y).unwrap();
     assert!((d - 11.0).abs() < 1e-12 && close(p, DVec2::new(0.0, -1.0)) && close(n, DVec2::Y));
     // From below: the outer bottom at y = -2.
