@@ -29,7 +29,7 @@ macro_rules! out {
     name = "runner",
     version,
     about = "Batch experiments for Dubins-path obstacle avoidance: seeded, parallel, reproducible.",
-    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n  runner experiments/sweep.toml --shard 2/3 --out /tmp/s/shard-2\n  runner merge --out /tmp/s /tmp/s/shard-1 /tmp/s/shard-2 /tmp/s/shard-3\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
+    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n  runner experiments/sweep.toml --shard 2/3 --out /tmp/s/shard-2\n  runner merge --out /tmp/s /tmp/s/shard-1 /tmp/s/shard-2 /tmp/s/shard-3\n  runner export planner-arena results/compare --out compare.db\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
@@ -106,10 +106,29 @@ enum Command {
         #[arg(required = true, value_name = "SHARD_DIR")]
         shards: Vec<PathBuf>,
     },
+    /// Exports results folders to another tool's format.
+    #[command(subcommand)]
+    Export(Export),
     /// Flies one episode and prints one `column=value` line per episodes.csv column.
     /// With --cell or --seed: that episode of the experiment (its scene variant),
     /// exactly as the sweep flew it; without: the scene as written, first cell.
     Fly(FlyArgs),
+}
+
+#[derive(Subcommand, Debug)]
+enum Export {
+    /// An SQLite database in OMPL's benchmark schema, for Planner Arena: one
+    /// experiment per cell, one planner configuration per planner, one run per episode
+    /// (the guide's "Planner Arena export" says what each column holds).
+    PlannerArena {
+        /// The database to write (replaced if it exists; nothing is written on an
+        /// error).
+        #[arg(long, required = true)]
+        out: PathBuf,
+        /// Results folders (each with manifest.json, episodes.csv and timing.csv).
+        #[arg(required = true, value_name = "RESULTS_DIR")]
+        results: Vec<PathBuf>,
+    },
 }
 
 #[derive(clap::Args, Debug)]
@@ -161,6 +180,7 @@ fn main() -> ExitCode {
             check(experiments, results, *threads, stepping.value)
         }
         Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
+        Some(Command::Export(Export::PlannerArena { out, results })) => export_arena(out, results),
         None => run(&cli),
     };
     match result {
@@ -179,6 +199,21 @@ fn is_broken_pipe(error: &anyhow::Error) -> bool {
     error
         .chain()
         .any(|e| e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe))
+}
+
+fn export_arena(out: &Path, results: &[PathBuf]) -> Result<(), Failure> {
+    let e = runner::arena::export(results, out)?;
+    out!(
+        "{}: {} experiments (cells), {} planner configurations, {} runs",
+        out.display(),
+        e.experiments,
+        e.planners,
+        e.runs
+    );
+    for dir in &e.untimed {
+        out!("{}: no timing.csv (committed results keep none), so its time columns are empty", dir.display());
+    }
+    Ok(())
 }
 
 fn load(path: &Path) -> Result<Experiment, Failure> {

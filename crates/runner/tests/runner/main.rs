@@ -1,5 +1,6 @@
 //! End-to-end tests of the `runner` binary.
 
+mod arena;
 mod bad_input;
 mod cli;
 mod docs;
