@@ -48,7 +48,7 @@ SETUP = {
 }
 
 # Output folders the commands write, removed first so that each run starts clean.
-SCRATCH = ["/tmp/sweep", "/tmp/s", "/tmp/swerve"]
+SCRATCH = ["/tmp/sweep", "/tmp/s", "/tmp/swerve", "/tmp/occupancy", "/tmp/geojson"]
 
 
 def commands():

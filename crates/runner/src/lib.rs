@@ -52,6 +52,7 @@ pub mod check;
 pub mod comparison;
 pub mod config;
 pub mod keys;
+pub mod maps;
 pub mod output;
 pub mod plot;
 pub mod record;

@@ -249,7 +249,8 @@ fn plan(path: &Path) -> Result<(), Failure> {
     let experiment = load(path)?;
     let cell = &experiment.cells[0];
     let world = scene::world(&experiment, cell, experiment.file.seeds.start, false).map_err(bad_input)?;
-    let path = sweep::known_path(&world, experiment.start, experiment.goal, cell)
+    let (start, goal) = experiment.poses(experiment.file.seeds.start).map_err(bad_input)?;
+    let path = sweep::known_path(&world, start, goal, cell)
         .ok_or_else(|| run_failed(anyhow::anyhow!("no known-map path exists for this scene")))?;
     out!("length={}", path.length());
     for s in path.segments() {
@@ -410,6 +411,9 @@ fn run(cli: &Cli) -> Result<(), Failure> {
             experiment.episode_count(),
             if cells == 1 { "cell" } else { "cells" }
         );
+        if let Some(map) = &experiment.map {
+            out!("{}", map.summary());
+        }
         return Ok(());
     }
     let total = runner::run::ids(&experiment, cli.shard)?;

@@ -145,7 +145,8 @@ fn contact(r: &Replay, experiment: &Experiment) -> Option<DVec2> {
     if r.episode.log.outcome != Outcome::Collision {
         return None;
     }
-    let path = r.episode.log.flown_path(experiment.start.heading);
+    let (start, _) = experiment.poses(r.id.seed).ok()?;
+    let path = r.episode.log.flown_path(start.heading);
     let cell = &experiment.cells[r.id.cell];
     let body = cell.vehicle.body_radius + sensor::CONTACT_EPS;
     // The last tick's motion.
@@ -179,9 +180,10 @@ fn title(experiment: &Experiment, r: &Replay) -> String {
 /// # Errors
 /// A drawing or file error.
 pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow::Result<()> {
+    let (start, goal) = experiment.poses(r.id.seed)?;
     let log = &r.episode.log;
     let name = experiment.cells[r.id.cell].planners[r.id.planner].name.clone();
-    let mut f = FlightDrawing::new(name, log.flown_path(experiment.start.heading), 0);
+    let mut f = FlightDrawing::new(name, log.flown_path(start.heading), 0);
     f.note = match log.outcome {
         Outcome::Success => String::new(),
         other => format!(", {other}"),
@@ -195,8 +197,8 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
     let scene = SceneDrawing {
         title: title(experiment, r),
         world: &r.world,
-        start: experiment.start,
-        goal: experiment.goal,
+        start,
+        goal,
         known: r.episode.reference.as_ref(),
         speed: experiment.cells[r.id.cell].vehicle.speed,
     };
@@ -208,13 +210,14 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
 /// # Errors
 /// A drawing or file error.
 pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f64) -> anyhow::Result<()> {
+    let (start, goal) = experiment.poses(r.id.seed)?;
     let log = &r.episode.log;
-    let flown = log.flown_path(experiment.start.heading);
+    let flown = log.flown_path(start.heading);
     let scene = SceneDrawing {
         title: title(experiment, r),
         world: &r.world,
-        start: experiment.start,
-        goal: experiment.goal,
+        start,
+        goal,
         known: None,
         speed: experiment.cells[r.id.cell].vehicle.speed,
     };

@@ -249,23 +249,18 @@ fn paths_figure(
     let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
     // The scene of the figure's first cell (cells may differ in field density).
     let scene = world(experiment, shown[0], seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (start, goal) = experiment.poses(seed)?;
     let mut flights = Vec::new();
     for (colour, &c) in spec.cells.iter().enumerate() {
         let cell = &experiment.cells[c];
         for &p in &spec.planners {
             let episode = EpisodeId { id: 0, cell: c, planner: p, seed };
-            let log = planner::fly(
-                &scene,
-                experiment.start,
-                experiment.goal,
-                cell.flight(p),
-                &mut episode_rng(experiment, episode),
-            )
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let log = planner::fly(&scene, start, goal, cell.flight(p), &mut episode_rng(experiment, episode))
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
             let cell_text = if shown.len() > 1 { cell_label(cell, &shown) } else { String::new() };
             let mut drawing = FlightDrawing::new(
                 flight_label(&cell.planners[p].name, cell_text, spec.planners.len() > 1),
-                log.flown_path(experiment.start.heading),
+                log.flown_path(start.heading),
                 if shown.len() > 1 { colour } else { p },
             );
             drawing.note = outcome_note(log.outcome).to_string();
@@ -275,17 +270,10 @@ fn paths_figure(
             flights.push(drawing);
         }
     }
-    let reference =
-        if known { shown.first().and_then(|c| known_path(&scene, experiment.start, experiment.goal, c)) } else { None };
+    let reference = if known { shown.first().and_then(|c| known_path(&scene, start, goal, c)) } else { None };
     let title = if spec.title.is_empty() { experiment.file.name.clone() } else { spec.title.clone() };
-    let drawing = SceneDrawing {
-        title,
-        world: &scene,
-        start: experiment.start,
-        goal: experiment.goal,
-        known: reference.as_ref(),
-        speed: shown[0].vehicle.speed,
-    };
+    let drawing =
+        SceneDrawing { title, world: &scene, start, goal, known: reference.as_ref(), speed: shown[0].vehicle.speed };
     plot::paths(file, &drawing, &flights)
 }
 

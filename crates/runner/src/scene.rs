@@ -33,6 +33,14 @@ pub enum SceneError {
          (an obstacle placed with `at` is moved back along its velocity)"
     )]
     PoseInside,
+    /// A seed past the rows of the map's scenario.
+    #[error("seed {seed} has no scenario row: the scenario has {rows} (seed k flies row k)")]
+    Scenario {
+        /// The seed.
+        seed: u64,
+        /// The scenario's selected rows.
+        rows: usize,
+    },
     /// An obstacle or the random field could not be built.
     #[error(transparent)]
     Sensor(#[from] SensorError),
@@ -70,7 +78,8 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
     // with its motion.
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let mut motions: Vec<sensor::Motion> = Vec::new();
-    let (s, g) = (experiment.start.position, experiment.goal.position);
+    let (s, g) = experiment.poses(seed)?;
+    let (s, g) = (s.position, g.position);
     let clear = |o: &Obstacle, p: DVec2| clear_of(o, p, cell.vehicle.body_radius);
     let place = |placed: &[Obstacle], obstacles: &mut Vec<Obstacle>, motions: &mut Vec<sensor::Motion>| {
         obstacles.clear();
@@ -111,6 +120,10 @@ pub fn world(experiment: &Experiment, cell: &Cell, seed: u64, jittered: bool) ->
                 return Err(SceneError::Jitter { attempts: JITTER_ATTEMPTS });
             }
         }
+    }
+    if let Some(map) = &experiment.map {
+        motions.extend(std::iter::repeat_n(sensor::Motion::Static, map.obstacles.len()));
+        obstacles.extend(map.obstacles.iter().cloned());
     }
     if let Some(field) = &experiment.field {
         // A cell may set the obstacle count: the same seed places the same first

@@ -104,6 +104,7 @@ fn record(
     world: &World,
     log: &FlightLog,
     reference: Option<&Path>,
+    start_heading: f64,
 ) -> EpisodeRecord {
     let cell = &experiment.cells[episode.cell];
     let p = &cell.planners[episode.planner];
@@ -130,7 +131,7 @@ fn record(
         detections: m.detections,
         min_clearance: Num(m.min_clearance),
         flight_time: Num(m.flight_time),
-        path_deviation: Num(reference.map_or(f64::NAN, |r| path_deviation(log, experiment.start.heading, r))),
+        path_deviation: Num(reference.map_or(f64::NAN, |r| path_deviation(log, start_heading, r))),
         sweep: cell.sweep.clone(),
         fitted_estimates: log.replans.iter().filter(|r| r.note.is_some_and(|n| n.fitted)).count() as u32,
         obstacle_speed: experiment.is_moving().then(|| Num(world.max_speed())),
@@ -151,7 +152,7 @@ pub fn fly_episode<'w>(
     observe: impl FnMut(&Flight<'w, Box<dyn Planner + 'w>>),
 ) -> Result<Episode, String> {
     let cell = &experiment.cells[episode.cell];
-    let (start, goal) = (experiment.start, experiment.goal);
+    let (start, goal) = experiment.poses(episode.seed).map_err(|e| e.to_string())?;
     let mut rng = episode_rng(experiment, episode);
     let (log, timing): (FlightLog, Timing) = fly_observed(
         world,
@@ -163,7 +164,7 @@ pub fn fly_episode<'w>(
     )
     .map_err(|e| e.to_string())?;
     let reference = known_path(world, start, goal, cell);
-    let record = record(experiment, episode, world, &log, reference.as_ref());
+    let record = record(experiment, episode, world, &log, reference.as_ref(), start.heading);
     let timing = TimingRecord {
         cell: episode.cell,
         planner: record.planner.clone(),

@@ -25,6 +25,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::keys::{Metric, SweepKey, SweepValue, ValueKind};
+use crate::maps::{MapError, MapScene};
 use crate::registry::{Configured, Registered, Registry};
 
 mod locate;
@@ -274,6 +275,8 @@ pub struct Experiment {
     pub start: Pose,
     /// Goal.
     pub goal: Pose,
+    /// The map, if any.
+    pub map: Option<MapScene>,
     /// The random field, if any.
     pub field: Option<FieldSpec>,
     /// The Poisson forest, if any.
@@ -409,10 +412,27 @@ impl Experiment {
             message,
         };
         let planners = planner_specs(&file, &locator, registry, &fail)?;
-        let mut experiment = resolve(file, planners, &fail)?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let mut experiment = resolve(file, planners, dir, &fail)?;
         experiment.path = path.to_path_buf();
         experiment.source = text.to_string();
         Ok(experiment)
+    }
+
+    /// The start and goal of scene seed `seed`: a map scenario's row `seed`, or the
+    /// scene's.
+    ///
+    /// # Errors
+    /// [`crate::scene::SceneError::Scenario`] for a seed past the scenario's rows.
+    pub fn poses(&self, seed: u64) -> Result<(Pose, Pose), crate::scene::SceneError> {
+        match self.map.as_ref().and_then(|m| m.problems.as_ref()) {
+            None => Ok((self.start, self.goal)),
+            Some(p) => usize::try_from(seed)
+                .ok()
+                .and_then(|k| p.get(k))
+                .map(|p| (p.start, p.goal))
+                .ok_or(crate::scene::SceneError::Scenario { seed, rows: p.len() }),
+        }
     }
 
     /// Episodes: cells x planners x seeds.

@@ -50,10 +50,12 @@ pub(super) fn build_obstacle(o: &ObstacleFile) -> Result<Obstacle, sensor::Senso
 pub(super) fn resolve(
     file: ExperimentFile,
     planners: Vec<PlannerSpec>,
+    dir: &Path,
     fail: &Fail<'_>,
 ) -> Result<Experiment, ExperimentError> {
     check_top(&file, &planners, fail)?;
-    let (start, goal) = (pose(file.scene.start), pose(file.scene.goal));
+    let map = file.scene.map.as_ref().map(|m| map(&file, m, dir, fail)).transpose()?;
+    let (start, goal) = poses(&file, map.as_ref(), fail)?;
     for (what, p) in [("scene.start", start), ("scene.goal", goal)] {
         p.validate().map_err(|e| fail(what, e.to_string()))?;
     }
@@ -76,6 +78,7 @@ pub(super) fn resolve(
         obstacles,
         start,
         goal,
+        map,
         field,
         forest,
         motions,
@@ -104,6 +107,7 @@ pub(super) fn resolve(
         }
     }
     check_body_clearance(&experiment, fail)?;
+    check_map_clearance(&experiment, fail)?;
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",
@@ -111,6 +115,100 @@ pub(super) fn resolve(
         ));
     }
     Ok(experiment)
+}
+
+/// The map of `[scene.map]`, read; with a scenario, the seeds must name its rows and
+/// the scene may not draw anything around poses (a field, a forest, a jitter).
+fn map(file: &ExperimentFile, m: &MapFile, dir: &Path, fail: &Fail<'_>) -> Result<MapScene, ExperimentError> {
+    let scene = crate::maps::load(m, dir).map_err(|e| match e {
+        MapError::Key { key, message } => fail(&format!("scene.map.{key}"), message),
+        MapError::File { file, line, message } => ExperimentError { file, line, field: None, message },
+    })?;
+    if let Some(problems) = &scene.problems {
+        let drawn = [
+            ("field", file.scene.field.is_some()),
+            ("forest", file.scene.forest.is_some()),
+            ("jitter", file.scene.jitter.is_some()),
+        ];
+        if let Some((what, _)) = drawn.iter().find(|(_, given)| *given) {
+            return Err(fail(
+                "scene.map.scenario",
+                format!(
+                    "a scenario gives each seed its own start and goal; scene.{what} is drawn around one start and goal and cannot be used with it"
+                ),
+            ));
+        }
+        let end = file.seeds.start + file.seeds.count;
+        if end > problems.len() as u64 {
+            return Err(fail(
+                "seeds",
+                format!(
+                    "seed k flies row k of the scenario's selected rows, and it has {} (seeds {}..{end} asked for)",
+                    problems.len(),
+                    file.seeds.start
+                ),
+            ));
+        }
+    }
+    Ok(scene)
+}
+
+/// The scene's start and goal: as written, or (with a map's scenario, which must
+/// then be the only source) the first problem's, for the pictures.
+fn poses(file: &ExperimentFile, map: Option<&MapScene>, fail: &Fail<'_>) -> Result<(Pose, Pose), ExperimentError> {
+    let problems = map.and_then(|m| m.problems.as_ref());
+    match (file.scene.start, file.scene.goal, problems) {
+        (Some(s), Some(g), None) => Ok((pose(s), pose(g))),
+        (None, None, Some(p)) => Ok((p[0].start, p[0].goal)),
+        (_, _, Some(_)) => Err(fail(
+            if file.scene.start.is_some() { "scene.start" } else { "scene.goal" },
+            "a map's scenario gives each seed its start and goal: leave out scene.start and scene.goal".into(),
+        )),
+        (None, _, None) => Err(fail("scene", "needs `start = [x, y, heading]` (or a map with a scenario)".into())),
+        (_, None, None) => Err(fail("scene", "needs `goal = [x, y, heading]` (or a map with a scenario)".into())),
+    }
+}
+
+/// Every start and goal an episode can fly from and to, named for messages: the
+/// scene's, or each scenario row's.
+fn pose_list(experiment: &Experiment) -> Vec<(String, DVec2)> {
+    match experiment.map.as_ref().and_then(|m| m.problems.as_ref()) {
+        None => vec![("start".into(), experiment.start.position), ("goal".into(), experiment.goal.position)],
+        Some(problems) => problems
+            .iter()
+            .flat_map(|p| {
+                [
+                    (format!("start (scenario line {})", p.line), p.start.position),
+                    (format!("goal (scenario line {})", p.line), p.goal.position),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Every start and goal clear of the map's obstacles by the largest body radius of
+/// any cell.
+pub(super) fn check_map_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    let Some(map) = &experiment.map else { return Ok(()) };
+    let body = experiment.cells.iter().map(|c| c.vehicle.body_radius).fold(0.0, f64::max);
+    let at = if map.problems.is_some() { "scene.map.scenario" } else { "scene.map.file" };
+    let world = sensor::World::new(map.obstacles.clone());
+    for (what, p) in pose_list(experiment) {
+        let Some((_, d)) = world.clearance(p) else { continue };
+        if world.containing(p).is_some() {
+            return Err(fail(at, format!("the {what} pose ({}, {}) is inside the map's obstacles", p.x, p.y)));
+        }
+        if body > 0.0 && d < body + sensor::CONTACT_EPS {
+            return Err(fail(
+                at,
+                format!(
+                    "the {what} pose ({}, {}) is {d:.3} m from the map's obstacles, within the vehicle's body radius of {body} m",
+                    p.x, p.y
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The start and goal poses at least the vehicle's body radius (plus
@@ -124,7 +222,7 @@ pub(super) fn resolve(
 /// a cell whose obstacle, as written, would sit on the goal at time 0 may still fly
 /// (`moving.toml`'s head-on cell at 2 m/s).
 pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), ExperimentError> {
-    let poses = [("start", experiment.start.position), ("goal", experiment.goal.position)];
+    let poses = pose_list(experiment);
     let jittered = experiment.file.scene.jitter.is_some();
     for (c, cell) in experiment.cells.iter().enumerate() {
         let body = cell.vehicle.body_radius;
@@ -138,7 +236,8 @@ pub(super) fn check_body_clearance(experiment: &Experiment, fail: &Fail<'_>) -> 
             let at = format!("scene.obstacles[{i}]");
             let placed = if jittered { spec.at_time_zero(o, spec.velocity) } else { spec.place(o, cell).map(|p| p.0) };
             let placed = placed.map_err(|e| fail(&at, e.to_string()))?;
-            if let Some((what, p)) = poses.into_iter().find(|(_, p)| !crate::scene::clear_of(&placed, *p, body)) {
+            if let Some((what, p)) = poses.iter().find(|(_, p)| !crate::scene::clear_of(&placed, *p, body)) {
+                let p = *p;
                 let message = if placed.contains(p) {
                     format!("the {what} pose is inside this obstacle at time 0{in_cell}")
                 } else {

@@ -127,10 +127,13 @@ pub struct SeedRange {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
-    /// `[x, y, heading]`, metres and radians.
-    pub start: [f64; 3],
+    /// `[x, y, heading]`, metres and radians (required unless a map's scenario gives
+    /// each seed its own).
+    #[serde(default)]
+    pub start: Option<[f64; 3]>,
     /// `[x, y, heading]`.
-    pub goal: [f64; 3],
+    #[serde(default)]
+    pub goal: Option<[f64; 3]>,
     /// Fixed obstacles, as written ([`ObstacleFile::read`] reads them).
     #[serde(default)]
     pub obstacles: Vec<ObstacleTable>,
@@ -141,6 +144,9 @@ pub struct SceneFile {
     /// A seeded Poisson forest of round trees (besides the rest).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub forest: Option<ForestFile>,
+    /// A map read from a file (besides the rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapFile>,
 }
 
 /// One `[[scene.obstacles]]` table as written. Its `shape` decides which keys
@@ -394,6 +400,56 @@ impl ForestFile {
             ),
             keep_out,
         }
+    }
+}
+
+/// `[scene.map]`: a map file and how it is placed (the keys each format takes:
+/// [`crate::maps::MapFormat`]).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapFile {
+    /// The map, relative to the experiment file: `.map` (MovingAI), `.png` or `.pgm`
+    /// (occupancy image), `.yaml` (ROS map_server), `.geojson`.
+    pub file: String,
+    /// Metres per cell or pixel (MovingAI maps and bare images).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<f64>,
+    /// The world position of the map frame's (0, 0): a grid's lower-left corner, or
+    /// the point added to every GeoJSON coordinate; metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
+    /// Images: white is occupied.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub negate: Option<bool>,
+    /// Images: a pixel is free when its occupancy is below this (0.196, as ROS).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_threshold: Option<f64>,
+    /// MovingAI: the `.scen` file whose rows are the seeds' start and goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
+    /// MovingAI: only the rows of these buckets.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub buckets: Option<Vec<u32>>,
+    /// MovingAI: the start and goal heading, radians (default: from start toward goal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
+}
+
+impl MapFile {
+    /// The optional keys the file gives, by name.
+    pub fn given(&self) -> Vec<(&'static str, bool)> {
+        [
+            ("cell", self.cell.is_some()),
+            ("origin", self.origin.is_some()),
+            ("negate", self.negate.is_some()),
+            ("free_threshold", self.free_threshold.is_some()),
+            ("scenario", self.scenario.is_some()),
+            ("buckets", self.buckets.is_some()),
+            ("heading", self.heading.is_some()),
+        ]
+        .into_iter()
+        .filter(|(_, given)| *given)
+        .collect()
     }
 }
 

@@ -84,6 +84,7 @@ fn loader_tables() -> BTreeMap<String, BTreeSet<String>> {
         "[scene.jitter]",
         "[scene.field]",
         "[scene.forest]",
+        "[scene.map]",
         "[vehicle]",
         "[sensor]",
         "[[plots]]",

@@ -6,6 +6,7 @@ mod cli;
 mod docs;
 mod interrupt;
 mod library;
+mod maps;
 mod moving;
 mod replay;
 mod shard;
