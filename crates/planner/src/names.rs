@@ -39,7 +39,7 @@ pub struct UnknownName {
 }
 
 /// Implements [`Named`] from a list of variants and their names, in the order of
-/// [`Named::ALL`], then [`impl_named!`]:
+/// [`Named::ALL`], then [`impl_named!`](crate::impl_named):
 /// `named!(Fit, "fit", { None => "none", Circumcircle => "circumcircle" });`
 #[macro_export]
 macro_rules! named {
