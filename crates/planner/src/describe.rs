@@ -252,6 +252,7 @@ pub const DESCRIPTIONS: &[&Description] = &[
     &<crate::KnownGridKind as Kind>::DESCRIPTION,
     &<crate::DirectKind as Kind>::DESCRIPTION,
     &<crate::VoKind as Kind>::DESCRIPTION,
+    &<crate::SafeKind as Kind>::DESCRIPTION,
 ];
 
 /// The built-in kind called `name`.

@@ -11,7 +11,7 @@
 //! loop knows no planner by name, and this module imports none.
 
 use geometry::{Circle, DubinsPath, Path, Pose, Turn};
-use sensor::Reading;
+use sensor::{Reading, VisibleRegion};
 
 /// What the planner sees at one tick.
 #[derive(Debug, Clone, Copy)]
@@ -25,6 +25,9 @@ pub struct Observation<'a> {
     /// How the vehicle turned during the last tick: the last arc it flew within that
     /// tick, even if a straight piece followed it (`None`: straight only).
     pub turn_flown: Option<Turn>,
+    /// The region the sensor sees free this tick, for a planner that asks for it
+    /// ([`Planner::visible_wedges`]); `None` otherwise.
+    pub visible: Option<&'a VisibleRegion>,
 }
 
 /// What the vehicle does next.
@@ -173,6 +176,13 @@ pub trait Planner {
     /// map does not need to).
     fn senses(&self) -> bool {
         true
+    }
+
+    /// Whether it reads the sensor's visible region (design §3.4), and in how many
+    /// wedges its field of view is cut: the flight loop then computes the region every
+    /// tick ([`Observation::visible`]). `None` (the default): rays only.
+    fn visible_wedges(&self) -> Option<usize> {
+        None
     }
 
     /// One tick: what to fly next.

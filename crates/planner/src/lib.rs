@@ -59,6 +59,7 @@ mod occupancy;
 mod online;
 mod planners;
 pub mod predict;
+mod safe;
 mod tangent_graph;
 pub mod velocity;
 mod vo;
@@ -86,6 +87,7 @@ pub use planners::{
     BugKind, DirectKeys, DirectKind, DirectPlanner, FixedKind, FlightConfig, GridKind, KnownGridKind, KnownKeys,
     KnownKind, KnownPlanner, OnlineKind, PlannerChoice, VoKind, fly, fly_observed, fly_planner, reference_path,
 };
+pub use safe::{KnownFree, SafeKeys, SafeKind, SafePlanner};
 pub use velocity::{
     CENTRE_MISFIT, CENTRE_WINDOW, CentreSums, CentreVelocity, FIT_ABSOLUTE, FIT_RELATIVE, MIN_FITS, RATE_MEMORY,
     RATE_MISFIT, RIDGE, RateModel, RateSums, RateWindow, SIGNIFICANCE, STILL, TICK_HITS, TickFit,

@@ -305,6 +305,10 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
         (**self).senses()
     }
 
+    fn visible_wedges(&self) -> Option<usize> {
+        (**self).visible_wedges()
+    }
+
     fn tick(&mut self, observation: &Observation<'_>) -> Decision {
         (**self).tick(observation)
     }

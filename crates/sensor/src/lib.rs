@@ -35,6 +35,7 @@ mod moving;
 mod obstacle;
 mod polygon;
 mod range;
+mod visibility;
 mod world;
 
 pub use error::SensorError;
@@ -45,4 +46,5 @@ pub use moving::{MOVING_TOLERANCE, swept_distance};
 pub use obstacle::{Arms, Footprint, Obstacle, ObstacleKind};
 pub use polygon::Polygon;
 pub use range::{MAX_RAYS, RangeSensor, Reading, SensorConfig, SensorConfigError, SensorField};
+pub use visibility::VisibleRegion;
 pub use world::{CONTACT_EPS, ObstacleId, RayHit, World};

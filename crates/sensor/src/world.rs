@@ -396,6 +396,23 @@ impl World {
         best
     }
 
+    /// The static obstacle minimising `cost` (`None`: not a candidate), among those
+    /// whose box is nearer `p` than `limit`, if its cost is below `limit`.
+    pub(crate) fn nearest_static(
+        &self,
+        p: DVec2,
+        limit: f64,
+        cost: impl Fn(&Obstacle) -> Option<f64>,
+    ) -> Option<(ObstacleId, f64)> {
+        let bound = if limit > 0.0 { limit } else { f64::MIN_POSITIVE };
+        let (leaf, d) = self.bvh.find_best(
+            bound,
+            |node: &BvhNode, _| box_gap(node, p, p),
+            |leaf, _| cost(&self.obstacles[self.leaf_id(leaf) as usize]),
+        )?;
+        Some((ObstacleId(self.leaf_id(leaf)), d))
+    }
+
     /// The obstacle minimising `distance`, among those whose box is closer than
     /// `limit` to the query box `(lo, hi)`, if its distance is below `limit` (or zero
     /// when `limit` is zero).

@@ -354,6 +354,8 @@ pub struct Flight<'w, P: Planner> {
     failure: Option<String>,
     /// Per-tick buffer, allocated once.
     readings: Vec<sensor::Reading>,
+    /// The visible region of the tick, for a planner that reads it (its buffer reused).
+    visible: Option<sensor::VisibleRegion>,
     /// What [`Stepping::Events`] knows of the current path's segments.
     deferred: Deferred,
     /// The moving obstacles the forward ray can meet in the window `deferred.near`
@@ -426,6 +428,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             done,
             failure,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
+            visible: None,
             deferred: Deferred::default(),
             near_movers: Vec::new(),
         })
@@ -498,9 +501,19 @@ impl<'w, P: Planner> Flight<'w, P> {
         } else {
             self.readings.clear();
         }
+        if let Some(wedges) = self.planner.visible_wedges().filter(|_| senses) {
+            let region = self.visible.get_or_insert_with(sensor::VisibleRegion::default);
+            let s = &self.setup.sensor;
+            self.world.visible_region_at(self.time, self.pose, (s.range, s.field_of_view, wedges), region);
+        }
         let before = self.planner.counters();
-        let observation =
-            Observation { time: self.time, pose: self.pose, hits: &self.readings, turn_flown: self.last_turn };
+        let observation = Observation {
+            time: self.time,
+            pose: self.pose,
+            hits: &self.readings,
+            turn_flown: self.last_turn,
+            visible: self.visible.as_ref(),
+        };
         let clock = Instant::now();
         let decision = self.planner.tick(&observation);
         let micros = clock.elapsed().as_secs_f64() * 1e6;

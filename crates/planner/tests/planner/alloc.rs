@@ -102,6 +102,7 @@ fn boundary_following_ticks_allocate_nothing() {
             pose: flight.pose(),
             hits: flight.readings(),
             turn_flown: None,
+            visible: None,
         };
         COUNTING.with(|c| c.set(tick >= 600));
         let decision = bug.tick(&observation);

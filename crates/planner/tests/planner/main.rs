@@ -7,6 +7,7 @@ mod flights;
 mod known_map;
 mod moving;
 mod robustness;
+mod safe;
 mod steering;
 
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};

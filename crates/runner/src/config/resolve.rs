@@ -108,6 +108,7 @@ pub(super) fn resolve(
     }
     check_body_clearance(&experiment, fail)?;
     check_map_clearance(&experiment, fail)?;
+    check_launch_discs(&experiment, fail)?;
     if experiment.episode_count() > MAX_EPISODES {
         return Err(fail(
             "seeds",
@@ -167,6 +168,76 @@ fn poses(file: &ExperimentFile, map: Option<&MapScene>, fail: &Fail<'_>) -> Resu
         (None, _, None) => Err(fail("scene", "needs `start = [x, y, heading]` (or a map with a scenario)".into())),
         (_, None, None) => Err(fail("scene", "needs `goal = [x, y, heading]` (or a map with a scenario)".into())),
     }
+}
+
+/// A `safe` planner's launch disc (its `launch_radius`, or one loiter circle's) holds
+/// no obstacle at time 0, in every cell: the fixed obstacles and the map's are
+/// measured; a random field or forest keeps clear only its `keep_out`, or the gap from
+/// the start to its region less its largest obstacle, whichever is more.
+pub(super) fn check_launch_discs(experiment: &Experiment, fail: &Fail<'_>) -> Result<(), ExperimentError> {
+    let start = experiment.start.position;
+    let box_gap = |region: [[f64; 2]; 2]| {
+        let (lo, hi) = (point(region[0]), point(region[1]));
+        (lo - start).max(start - hi).max(DVec2::ZERO).length()
+    };
+    let drawn: Vec<(&str, f64)> = [
+        experiment.file.scene.field.as_ref().map(|f| ("scene.field", f.keep_out.max(box_gap(f.region) - f.size[1]))),
+        experiment
+            .file
+            .scene
+            .forest
+            .as_ref()
+            .map(|f| ("scene.forest", f.keep_out.max(box_gap(f.region) - f.radius[1]))),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    for (c, cell) in experiment.cells.iter().enumerate() {
+        for (i, p) in cell.planners.iter().enumerate() {
+            if p.description().name != "safe" {
+                continue;
+            }
+            let body = cell.vehicle.body_radius;
+            let resolution = p.number("resolution").unwrap_or(0.5);
+            let margin = p.number("clearance").unwrap_or(1.0) + body;
+            let launch =
+                p.number("launch_radius").unwrap_or(2.0 * cell.vehicle.turn_radius + margin + 2.0 * resolution);
+            let at = format!("planners[{i}].launch_radius");
+            for (what, clear) in &drawn {
+                if launch > *clear + 1e-9 {
+                    return Err(fail(
+                        &at,
+                        format!(
+                            "the launch disc of {launch} m round the start (cell {c}) may hold an obstacle of {what}, which keeps only {clear} m clear: set launch_radius to at most that, or keep the field farther off"
+                        ),
+                    ));
+                }
+            }
+            let fixed =
+                experiment.obstacles.iter().zip(&experiment.motions).map(|(o, m)| m.place(o, cell).map(|p| p.0));
+            let map = experiment.map.iter().flat_map(|m| m.obstacles.iter().cloned().map(Ok));
+            let starts: Vec<DVec2> = match experiment.map.as_ref().and_then(|m| m.problems.as_ref()) {
+                Some(problems) => problems.iter().map(|p| p.start.position).collect(),
+                None => vec![start],
+            };
+            for o in fixed.chain(map) {
+                let o = o.map_err(|e| fail(&at, e.to_string()))?;
+                for s in &starts {
+                    let d = if o.contains(*s) { 0.0 } else { o.distance_to_point(*s) };
+                    if d < launch {
+                        return Err(fail(
+                            &at,
+                            format!(
+                                "the launch disc of {launch} m round the start ({}, {}) (cell {c}) holds an obstacle {d:.3} m away",
+                                s.x, s.y
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Every start and goal an episode can fly from and to, named for messages: the

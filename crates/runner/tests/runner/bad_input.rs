@@ -316,6 +316,9 @@ fn sample_value(key: &str) -> &'static str {
         "horizon" => "8.0",
         "remember" => "1.0",
         "gap" => "3.0",
+        "launch_radius" => "10.0",
+        "visibility" => "true",
+        "replan_ticks" => "4",
         other => panic!("planner key {other:?} has no sample value here: add one"),
     }
 }

@@ -7,6 +7,7 @@ mod moving;
 mod range;
 mod rays;
 mod swept;
+mod visibility;
 
 use geometry::{Circle, DVec2};
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
