@@ -9,7 +9,7 @@
 //! (it may change from tick to tick). Also the true map rasterised for the
 //! map-knowing reference `known-grid` ([`crate::KnownPlanner::on_grid`]).
 
-use geometry::{DVec2, Path, Pose, Segment, Turn, direction};
+use geometry::{DVec2, Path, Pose, Segment, Turn};
 use sensor::{SensorConfig, World};
 
 use crate::clear_run::clear_run;
@@ -256,21 +256,12 @@ impl GridPlanner {
 
     fn update_grid(&mut self, o: &Observation<'_>) {
         let Some(grid) = &mut self.grid else { return };
-        let mut hits = o.hits.iter().peekable();
-        for i in 0..self.sensor.rays {
-            let bearing = self.sensor.bearing(i);
-            let dir = direction(o.pose.heading + bearing);
-            match hits.peek() {
-                Some(r) if (r.bearing - bearing).abs() < 1e-12 => {
-                    grid.ray(o.pose.position, dir, r.hit.distance, true);
-                    if r.hit.distance <= self.config.safe_distance {
-                        self.counters.detections += 1;
-                    }
-                    hits.next();
-                }
-                _ => grid.ray(o.pose.position, dir, self.sensor.range, false),
+        let (safe_distance, detections) = (self.config.safe_distance, &mut self.counters.detections);
+        grid.add_readings(o.pose, o.hits, &self.sensor, |r| {
+            if r.hit.distance <= safe_distance {
+                *detections += 1;
             }
-        }
+        });
     }
 
     fn plan(&mut self, pose: Pose) -> Option<Path> {

@@ -166,6 +166,31 @@ impl OccupancyGrid {
         }
     }
 
+    /// One tick of a fan from `pose`: each of `sensor`'s rays frees the cells it
+    /// crosses, and a ray with a hit in `hits` (in ray order) occupies its cell;
+    /// `on_hit` sees each hit.
+    pub fn add_readings(
+        &mut self,
+        pose: geometry::Pose,
+        hits: &[sensor::Reading],
+        sensor: &sensor::SensorConfig,
+        mut on_hit: impl FnMut(&sensor::Reading),
+    ) {
+        let mut hits = hits.iter().peekable();
+        for i in 0..sensor.rays {
+            let bearing = sensor.bearing(i);
+            let dir = geometry::direction(pose.heading + bearing);
+            match hits.peek() {
+                Some(r) if (r.bearing - bearing).abs() < 1e-12 => {
+                    self.ray(pose.position, dir, r.hit.distance, true);
+                    on_hit(r);
+                    hits.next();
+                }
+                _ => self.ray(pose.position, dir, sensor.range, false),
+            }
+        }
+    }
+
     /// The cells that became occupied since the last call, then forgets them.
     pub fn take_new(&mut self) -> bool {
         let any = !self.new.is_empty();

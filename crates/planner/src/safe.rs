@@ -512,18 +512,8 @@ impl SafePlanner {
     }
 
     fn update_grid(&mut self, o: &Observation<'_>) {
-        let Some(grid) = &mut self.grid else { return };
-        let mut hits = o.hits.iter().peekable();
-        for i in 0..self.sensor.rays {
-            let bearing = self.sensor.bearing(i);
-            let dir = direction(o.pose.heading + bearing);
-            match hits.peek() {
-                Some(r) if (r.bearing - bearing).abs() < 1e-12 => {
-                    grid.ray(o.pose.position, dir, r.hit.distance, true);
-                    hits.next();
-                }
-                _ => grid.ray(o.pose.position, dir, self.sensor.range, false),
-            }
+        if let Some(grid) = &mut self.grid {
+            grid.add_readings(o.pose, o.hits, &self.sensor, |_| {});
         }
     }
 

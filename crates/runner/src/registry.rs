@@ -183,7 +183,9 @@ mod tests {
                 .iter()
                 .map(|k| k.name)
                 // The optional keys are written only when given.
-                .filter(|k| !crate::config::PlannerCommon::KEYS.contains(k) && !["track_gate", "launch_radius"].contains(k))
+                .filter(|k| {
+                    !crate::config::PlannerCommon::KEYS.contains(k) && !["track_gate", "launch_radius"].contains(k)
+                })
                 .collect();
             let written: Vec<&str> = configured.keys.keys().map(String::as_str).collect();
             let mut listed_sorted = listed.clone();

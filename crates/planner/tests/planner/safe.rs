@@ -48,11 +48,22 @@ fn truly_free(world: &World, path: &geometry::Path, margin: f64) -> bool {
     path.segments().iter().all(|s| world.segment_clearance(s).is_none_or(|(_, c)| c > margin))
 }
 
-/// Flies `episodes` random episodes; returns (collisions, commitments not truly free,
-/// successes).
+/// Flies `episodes` random episodes on every core; returns (collisions, commitments
+/// not truly free, successes).
 fn fly(episodes: u64, broken: bool) -> (u64, u64, u64) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get() as u64);
+    std::thread::scope(|scope| {
+        let parts: Vec<_> = (0..threads)
+            .map(|t| scope.spawn(move || fly_seeds((t..episodes).step_by(threads as usize), broken)))
+            .collect();
+        parts.into_iter().map(|p| p.join().unwrap()).fold((0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2))
+    })
+}
+
+/// [`fly`] over some seeds.
+fn fly_seeds(seeds: impl Iterator<Item = u64>, broken: bool) -> (u64, u64, u64) {
     let (mut collisions, mut unfree, mut successes) = (0, 0, 0);
-    for seed in 0..episodes {
+    for seed in seeds {
         let mut rng = ChaCha8Rng::seed_from_u64(0x5AFE_0000 + seed);
         let r = if rng.random_bool(0.5) { 3.0 } else { 8.0 };
         let keys = SafeKeys { launch_radius: None, ..SafeKeys::default() };

@@ -21,6 +21,12 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The planner configurations' names, in id order.
+fn planner_names(db: &rusqlite::Connection) -> Vec<String> {
+    let mut query = db.prepare("SELECT name FROM plannerConfigs ORDER BY id").unwrap();
+    query.query_map([], |r| r.get(0)).unwrap().map(Result::unwrap).collect()
+}
+
 fn count(db: &rusqlite::Connection, sql: &str) -> i64 {
     db.query_row(sql, [], |r| r.get(0)).unwrap()
 }
@@ -57,13 +63,7 @@ fn compare_results_are_every_cell_planner_and_episode() {
     assert_eq!(count(&db, "SELECT COUNT(*) FROM runs WHERE time IS NOT NULL"), 0);
 
     // The planners in the manifest's order, with their settings.
-    let names: Vec<String> = db
-        .prepare("SELECT name FROM plannerConfigs ORDER BY id")
-        .unwrap()
-        .query_map([], |r| r.get(0))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
+    let names = planner_names(&db);
     let expected: Vec<&str> =
         manifest["config"]["planners"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
     assert_eq!(names, expected);
@@ -205,13 +205,7 @@ fn one_name_with_two_settings_is_told_apart_by_experiment() {
     let o = export(&out, &[&a, &b]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let db = rusqlite::Connection::open(&out).unwrap();
-    let names: Vec<String> = db
-        .prepare("SELECT name FROM plannerConfigs ORDER BY id")
-        .unwrap()
-        .query_map([], |r| r.get(0))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
+    let names = planner_names(&db);
     // The planner whose settings agree is one configuration for both folders.
     assert_eq!(names, ["online [small]", "fixed", "online [other]"]);
     let runs = count(&db, "SELECT COUNT(*) FROM runs");
