@@ -36,6 +36,7 @@ SKIP = {
     "pip install ./crates/python": "installs into the Python that runs it: scripts/python-test.sh installs it in a venv",
     "import dubins_avoid": "needs the package installed: scripts/python-test.sh runs it in its venv",
     "scripts/python-test.sh": "CI runs it on its own, after the tests",
+    "safe -- --ignored": "the 10,000-episode safety run takes 40 minutes; CI runs 150 of its episodes in the tests",
     "screenshot.sh": "needs Chromium, npm and network: taken by hand for docs/planner_arena.png",
     "plannerarena": "a web server that runs until stopped: scripts/python-test.sh loads the export with Planner Arena's loader",
 }

@@ -110,6 +110,7 @@ fn never_collides_and_commits_only_free_paths() {
 #[test]
 fn the_broken_variant_is_caught() {
     let (collisions, unfree, _) = fly(60, true);
+    println!("unchecked loiters, 60 episodes: {collisions} collisions, {unfree} commitments not free");
     assert!(collisions + unfree > 0, "accepting loiters unchecked went unnoticed");
 }
 
