@@ -179,8 +179,9 @@ pub trait Planner {
     }
 
     /// Whether it reads the sensor's visible region (design §3.4), and in how many
-    /// wedges its field of view is cut: the flight loop then computes the region every
-    /// tick ([`Observation::visible`]). `None` (the default): rays only.
+    /// wedges its field of view is cut: the flight loop, which asks once when the
+    /// flight starts, then computes the region every tick ([`Observation::visible`]).
+    /// `None` (the default): rays only.
     fn visible_wedges(&self) -> Option<usize> {
         None
     }

@@ -356,6 +356,8 @@ pub struct Flight<'w, P: Planner> {
     readings: Vec<sensor::Reading>,
     /// The visible region of the tick, for a planner that reads it (its buffer reused).
     visible: Option<sensor::VisibleRegion>,
+    /// The planner's [`Planner::visible_wedges`], asked once at the start.
+    wedges: Option<usize>,
     /// What [`Stepping::Events`] knows of the current path's segments.
     deferred: Deferred,
     /// The moving obstacles the forward ray can meet in the window `deferred.near`
@@ -385,6 +387,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         let max_time = setup.max_time.unwrap_or(10.0 * straight_time.max(1.0 / setup.sensor_rate));
         let clock = Instant::now();
         let begin = planner.begin(start, goal);
+        let wedges = planner.visible_wedges();
         let mut failure = None;
         let mut timing = Timing::default();
         timing.add(clock.elapsed().as_secs_f64() * 1e6, true);
@@ -429,6 +432,7 @@ impl<'w, P: Planner> Flight<'w, P> {
             failure,
             readings: Vec::with_capacity(setup.sensor.rays as usize),
             visible: None,
+            wedges,
             deferred: Deferred::default(),
             near_movers: Vec::new(),
         })
@@ -501,7 +505,7 @@ impl<'w, P: Planner> Flight<'w, P> {
         } else {
             self.readings.clear();
         }
-        if let Some(wedges) = self.planner.visible_wedges().filter(|_| senses) {
+        if let Some(wedges) = self.wedges.filter(|_| senses) {
             let region = self.visible.get_or_insert_with(sensor::VisibleRegion::default);
             let s = &self.setup.sensor;
             self.world.visible_region_at(self.time, self.pose, (s.range, s.field_of_view, wedges), region);
