@@ -30,25 +30,34 @@ pub struct OccupancyGrid {
     new: Vec<usize>,
 }
 
+/// Cells along x and y of a `resolution`-metre grid covering `[lo, hi]`.
+pub(crate) fn cells_over(lo: DVec2, hi: DVec2, resolution: f64) -> (usize, usize) {
+    let size = (hi - lo).max(DVec2::splat(resolution));
+    ((size.x / resolution).ceil() as usize + 1, (size.y / resolution).ceil() as usize + 1)
+}
+
+/// The offsets of the cells whose centre is within `reach` metres of a cell's centre.
+pub(crate) fn disc_stamp(reach: f64, resolution: f64) -> Vec<(i32, i32)> {
+    let n = (reach / resolution).ceil() as i32;
+    let mut stamp = Vec::new();
+    for dy in -n..=n {
+        for dx in -n..=n {
+            if f64::from(dx * dx + dy * dy).sqrt() * resolution <= reach {
+                stamp.push((dx, dy));
+            }
+        }
+    }
+    stamp
+}
+
 impl OccupancyGrid {
     /// A grid of `resolution`-metre cells covering `[lo, hi]`, inflating by
     /// `inflation` metres.
     pub fn new(lo: DVec2, hi: DVec2, resolution: f64, inflation: f64) -> OccupancyGrid {
-        let size = (hi - lo).max(DVec2::splat(resolution));
-        let nx = (size.x / resolution).ceil() as usize + 1;
-        let ny = (size.y / resolution).ceil() as usize + 1;
+        let (nx, ny) = cells_over(lo, hi, resolution);
         // Cells whose centre is within the inflation (plus half a cell's diagonal, so
         // that no point within the inflation of an occupied cell's area is missed).
-        let reach = inflation + resolution * std::f64::consts::FRAC_1_SQRT_2;
-        let n = (reach / resolution).ceil() as i32;
-        let mut stamp = Vec::new();
-        for dy in -n..=n {
-            for dx in -n..=n {
-                if f64::from(dx * dx + dy * dy).sqrt() * resolution <= reach {
-                    stamp.push((dx, dy));
-                }
-            }
-        }
+        let stamp = disc_stamp(inflation + resolution * std::f64::consts::FRAC_1_SQRT_2, resolution);
         OccupancyGrid {
             origin: lo,
             resolution,

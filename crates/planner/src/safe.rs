@@ -145,21 +145,10 @@ impl KnownFree {
     /// A grid of `resolution`-metre cells over `[lo, hi]`, where a point is safe when
     /// every point within `reach` metres of it is in a known-free cell.
     pub fn new(lo: DVec2, hi: DVec2, resolution: f64, reach: f64) -> KnownFree {
-        let size = (hi - lo).max(DVec2::splat(resolution));
-        let nx = (size.x / resolution).ceil() as usize + 1;
-        let ny = (size.y / resolution).ceil() as usize + 1;
+        let (nx, ny) = crate::occupancy::cells_over(lo, hi, resolution);
         // Every cell that a disc of `reach` about any point of a cell can touch: centres
         // within reach plus a cell's diagonal.
-        let limit = reach + resolution * std::f64::consts::SQRT_2;
-        let n = (limit / resolution).ceil() as i32;
-        let mut stamp = Vec::new();
-        for dy in -n..=n {
-            for dx in -n..=n {
-                if f64::from(dx * dx + dy * dy).sqrt() * resolution <= limit {
-                    stamp.push((dx, dy));
-                }
-            }
-        }
+        let stamp = crate::occupancy::disc_stamp(reach + resolution * std::f64::consts::SQRT_2, resolution);
         let count = u16::try_from(stamp.len()).unwrap_or(u16::MAX);
         KnownFree {
             origin: lo,
