@@ -6,8 +6,8 @@
 //! full-rate turn either way or straight on, whichever flies furthest (up to a full
 //! circle) before it enters the inflated grid; checked again every tick, and while the
 //! one flown no longer runs clear for a full circle, whichever runs furthest is taken
-//! (it may change from tick to tick). Also the true map rasterised for the
-//! map-knowing reference `known-grid` ([`crate::KnownPlanner::on_grid`]).
+//! (it may change from tick to tick). Also the raster of the true map that the
+//! map-knowing reference `known-grid` searches on ([`crate::KnownPlanner::on_grid`]).
 
 use geometry::{DVec2, Path, Pose, Segment, Turn};
 use sensor::{SensorConfig, World};
@@ -65,10 +65,10 @@ pub(crate) const GRID: Description = Description {
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
 
-/// Hybrid A* on the true map rasterised: the second reference.
+/// Hybrid A* on the true map, keeping the clearance exactly: the second reference.
 pub(crate) const KNOWN_GRID: Description = Description {
     name: "known_grid",
-    summary: "hybrid A* on the true map rasterised (a reference; static scenes only)",
+    summary: "hybrid A* for the shortest path keeping the clearance from the true shapes (a reference; static scenes only)",
     keys: &[describe::CLEARANCE, describe::RESOLUTION, describe::NODE_LIMIT],
     needs: Needs { senses: false, knows_map: true, range_rates: false, moving: false },
 };
@@ -368,29 +368,41 @@ impl Planner for GridPlanner {
     }
 }
 
-/// The true obstacles rasterised into a grid covering start, goal and every obstacle
-/// (every cell whose centre is within half a cell's diagonal of an obstacle), for
-/// hybrid A* on the true map: a reference where inflating obstacles to `r` (the tangent
-/// graph's family) closes corridors a vehicle can fly.
-pub(crate) fn true_map(world: &World, config: &GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> OccupancyGrid {
+/// The map-knowing reference's raster of `world`: over start, goal and every
+/// obstacle with room to turn round them, the cells every point of which lies within
+/// `config.clearance` of an obstacle (the cell's centre closer than the clearance less
+/// half the cell's diagonal) are occupied; the grid does not inflate. No path that
+/// keeps the clearance enters an occupied cell, so the grid distance round them is a
+/// lower bound, and a path that samples one is known to come too close without an
+/// exact query. Whether a path keeps the clearance is decided exactly, on the true
+/// shapes ([`World::segment_collision`]).
+pub(crate) fn known_raster(
+    world: &World,
+    config: &GridConfig,
+    turn_radius: f64,
+    start: Pose,
+    goal: Pose,
+) -> OccupancyGrid {
     let corners = world.obstacles().iter().flat_map(|o| {
         let (a, b) = o.aabb();
         [a, b]
     });
     let points = [start.position, goal.position].into_iter().chain(corners);
-    let mut grid = grid_around(points, 4.0 * turn_radius + config.clearance, config);
-    let res = config.resolution;
-    let touch = res * std::f64::consts::FRAC_1_SQRT_2;
-    for o in world.obstacles() {
-        let (a, b) = o.aabb();
-        let (a, b) = (a - DVec2::splat(res), b + DVec2::splat(res));
-        let (nx, ny) = (((b.x - a.x) / res).ceil() as usize, ((b.y - a.y) / res).ceil() as usize);
-        for j in 0..=ny {
-            for i in 0..=nx {
-                // A lattice of the grid's spacing: one point in every cell it covers.
-                let p = a + DVec2::new(i as f64, j as f64) * res;
-                if o.signed_distance(p) <= touch {
-                    grid.mark_occupied(p);
+    let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let margin = DVec2::splat(4.0 * turn_radius + config.clearance);
+    let mut grid = OccupancyGrid::new(lo - margin, hi + margin, config.resolution, 0.0);
+    let inner = config.clearance - config.resolution * std::f64::consts::FRAC_1_SQRT_2;
+    if inner > 0.0 {
+        for o in world.obstacles() {
+            let (a, b) = o.aabb();
+            let reach = DVec2::splat(inner);
+            for (c, centre) in grid.cells_meeting(a - reach, b + reach) {
+                if o.signed_distance(centre) < inner {
+                    grid.mark_occupied_cell(c);
                 }
             }
         }

@@ -5,14 +5,17 @@
 //! lower bounds on the remaining length (Dolgov et al.'s pair): the obstacle-free Dubins
 //! distance, and the 8-connected grid distance to the goal round the occupied cells
 //! (a Dial's-algorithm sweep of the grid, made only when a quick search on the Dubins
-//! bound alone fails), and tries an analytic Dubins shot to the goal pose as it goes. Every path it returns is made of
-//! exact arcs of radius `r` and lines, and ends exactly at the goal pose.
+//! bound alone fails), and tries an analytic Dubins shot to the goal pose as it goes
+//! ([`HybridAStar::plan`], the replanner's search). [`HybridAStar::plan_shortest`] is
+//! the map reference's: exact clearance checks and the shortest shot rather than the
+//! first (design §9.4). Every path either returns is made of exact arcs of radius `r`
+//! and lines, and ends exactly at the goal pose.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-use std::collections::HashMap;
 
 use geometry::{Arc, DVec2, DirectedCircle, DubinsPath, Line, Path, Pose, Segment, Turn};
+use rustc_hash::FxHashMap;
 
 use crate::occupancy::OccupancyGrid;
 
@@ -40,6 +43,20 @@ struct Node {
     piece: Option<Segment>,
 }
 
+/// A pose of [`HybridAStar::plan_shortest`]: the primitive that reached it is made
+/// again from its parent's pose when the path is read back, so it is not stored.
+#[derive(Debug, Clone, Copy)]
+struct Reached {
+    pose: Pose,
+    g: f64,
+    /// A lower bound, metres, on how much farther than the clearance every obstacle
+    /// is from the pose (negative: not known).
+    room: f64,
+    parent: u32,
+    /// The primitive's turn: `None` straight.
+    turn: Option<Turn>,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Queued {
     f: f64,
@@ -61,12 +78,64 @@ impl PartialOrd for Queued {
     }
 }
 
+/// What [`HybridAStar::plan_shortest`] asks of the known map.
+#[derive(Clone, Copy)]
+pub struct MapQueries<'a> {
+    /// Whether a piece keeps the clearance (exactly).
+    pub free: &'a dyn Fn(&Segment) -> bool,
+    /// A lower bound, metres, on how much farther than the clearance every obstacle
+    /// is from a point: a piece that stays within it of the point is `free`.
+    pub room: &'a dyn Fn(DVec2) -> f64,
+}
+
+impl std::fmt::Debug for MapQueries<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("MapQueries")
+    }
+}
+
+/// What an entry of [`HybridAStar::plan_shortest`]'s open list stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum EntryKind {
+    /// A pose bounded by the grid distance alone.
+    Fresh,
+    /// A pose whose bound includes its Dubins distance.
+    Bounded,
+    /// A pose's Dubins shot to the goal, at its exact length, not yet checked.
+    Shot,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    f: f64,
+    /// Order of insertion: ties go to the earlier entry.
+    seq: u32,
+    node: u32,
+    kind: EntryKind,
+}
+
+impl Eq for Entry {}
+
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.f.total_cmp(&self.f).then_with(|| other.seq.cmp(&self.seq))
+    }
+}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
 /// The search, with buffers kept between calls.
 #[derive(Debug, Default)]
 pub struct HybridAStar {
     nodes: Vec<Node>,
     open: BinaryHeap<Queued>,
-    closed: HashMap<(i64, i64, u32), f64>,
+    shortest_open: BinaryHeap<Entry>,
+    reached: Vec<Reached>,
+    closed: FxHashMap<(i64, i64, u32), f64>,
     expanded: usize,
     /// Grid distance to the goal, in fifths of a cell (`u32::MAX`: unreachable).
     field: Vec<u32>,
@@ -77,6 +146,45 @@ pub struct HybridAStar {
 /// so the distance stays a lower bound).
 const STRAIGHT: u32 = 5;
 const DIAGONAL: u32 = 7;
+/// A knight's move (2, 1): 5·√5 = 11.18, rounded down.
+const KNIGHT: u32 = 11;
+
+/// The eight neighbours.
+const KING: [(i64, i64, u32); 8] = [
+    (-1, -1, DIAGONAL),
+    (0, -1, STRAIGHT),
+    (1, -1, DIAGONAL),
+    (-1, 0, STRAIGHT),
+    (1, 0, STRAIGHT),
+    (-1, 1, DIAGONAL),
+    (0, 1, STRAIGHT),
+    (1, 1, DIAGONAL),
+];
+
+/// The eight neighbours and the eight knight's moves: a grid distance within 2% of
+/// the straight-line one in every direction (the worst, at a slope of 1/5, is
+/// 1.04 / √1.04 = 1.0198 times it), where eight neighbours alone overshoot by up to 8%.
+const KING_AND_KNIGHT: [(i64, i64, u32); 16] = [
+    (-1, -1, DIAGONAL),
+    (0, -1, STRAIGHT),
+    (1, -1, DIAGONAL),
+    (-1, 0, STRAIGHT),
+    (1, 0, STRAIGHT),
+    (-1, 1, DIAGONAL),
+    (0, 1, STRAIGHT),
+    (1, 1, DIAGONAL),
+    (-2, -1, KNIGHT),
+    (-1, -2, KNIGHT),
+    (1, -2, KNIGHT),
+    (2, -1, KNIGHT),
+    (-2, 1, KNIGHT),
+    (-1, 2, KNIGHT),
+    (1, 2, KNIGHT),
+    (2, 1, KNIGHT),
+];
+
+/// The most [`KING_AND_KNIGHT`]'s distance exceeds the straight-line one, as a factor.
+const KNIGHT_OVERSHOOT: f64 = 1.02;
 
 /// Where a path may go: the grid's blocked cells are off limits, except that within
 /// `start_slack` metres of the start only occupied cells are (a vehicle already inside
@@ -106,6 +214,18 @@ impl Free<'_> {
     }
 }
 
+/// The motion primitive of `step` metres from `pose`: straight, or an arc of radius
+/// `r` turning `turn`.
+fn primitive(pose: Pose, turn: Option<Turn>, r: f64, step: f64) -> Segment {
+    match turn {
+        None => Segment::Line(Line { start: pose.position, direction: pose.direction(), length: step }),
+        Some(t) => {
+            let circle = DirectedCircle::through(pose.position, pose.direction(), r, t);
+            Segment::Arc(Arc::new(circle, pose.direction(), step / r))
+        }
+    }
+}
+
 fn end_pose(s: &Segment, start: Pose) -> Pose {
     match s {
         Segment::Line(l) => Pose::from_position(l.end(), start.heading),
@@ -119,14 +239,20 @@ impl HybridAStar {
         HybridAStar::default()
     }
 
-    /// Dial's algorithm from the goal's cell over the cells not occupied (inflated
-    /// cells count as passable, so that the distance is a lower bound).
-    fn distance_field(&mut self, grid: &OccupancyGrid, goal: DVec2) {
+    /// Dial's algorithm from the goal's cell over the cells `passable` admits, with
+    /// the moves `moves` (offsets and costs in fifths of a cell).
+    fn distance_field(
+        &mut self,
+        grid: &OccupancyGrid,
+        goal: DVec2,
+        moves: &[(i64, i64, u32)],
+        passable: impl Fn(usize) -> bool,
+    ) {
         let (nx, ny) = grid.dims();
         self.field.clear();
         self.field.resize(nx * ny, u32::MAX);
         let Some(g) = grid.cell(goal) else { return };
-        let width = (DIAGONAL + 1) as usize;
+        let width = moves.iter().map(|m| m.2).max().unwrap_or(STRAIGHT) as usize + 1;
         self.buckets.resize_with(width, Vec::new);
         self.buckets.iter_mut().for_each(Vec::clear);
         self.field[g] = 0;
@@ -140,14 +266,14 @@ impl HybridAStar {
                     continue;
                 }
                 let (x, y) = ((c % nx) as i64, (c / nx) as i64);
-                for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                for &(dx, dy, cost) in moves {
                     let (x2, y2) = (x + dx, y + dy);
                     if x2 < 0 || y2 < 0 || x2 >= nx as i64 || y2 >= ny as i64 {
                         continue;
                     }
                     let k = y2 as usize * nx + x2 as usize;
-                    let nd = d + if dx != 0 && dy != 0 { DIAGONAL } else { STRAIGHT };
-                    if !grid.occupied_cell(k) && nd < self.field[k] {
+                    let nd = d + cost;
+                    if passable(k) && nd < self.field[k] {
                         self.field[k] = nd;
                         self.buckets[nd as usize % width].push(k);
                         pending += 1;
@@ -198,7 +324,9 @@ impl HybridAStar {
         if let Some(path) = self.search(&free, (start, goal), (r, step), &quick, &key, &dubins) {
             return Some(path);
         }
-        self.distance_field(grid, goal.position);
+        // Inflated cells count as passable, so that the distance is a lower bound
+        // also within the start's slack.
+        self.distance_field(grid, goal.position, &KING, |k| !grid.occupied_cell(k));
         let field = std::mem::take(&mut self.field);
         let grid_distance = |p: Pose| match grid.cell(p.position) {
             // Off the grid: unknown, so only the straight line bounds it.
@@ -211,6 +339,149 @@ impl HybridAStar {
         let found = self.search(&free, (start, goal), (r, step), config, &key, &heuristic);
         self.field = field;
         found
+    }
+
+    /// The shortest path this search can find from `start` to `goal` on a known map
+    /// (the map reference's search), where `free` decides exactly whether a piece
+    /// keeps its clearance and `raster`'s occupied cells are ones no such piece
+    /// enters (they bound the remaining length and key the closed set).
+    ///
+    /// Unlike [`HybridAStar::plan`], which returns the first collision-free Dubins
+    /// shot it meets, every expanded pose offers its shot as a candidate of known
+    /// length, and a shot is checked only when nothing left in the open list could
+    /// be shorter. The answer is then the shortest of the paths made of primitives
+    /// and one final shot that the closed set's pruning leaves, up to the grid
+    /// distance's 2% slack in the bound.
+    ///
+    /// The bound is the larger of the obstacle-free Dubins distance (computed when a
+    /// pose is first taken from the open list, not for every successor) and the grid
+    /// distance round the occupied cells (eight neighbours and knight's moves, one
+    /// Dial's sweep from the goal), less two cells' diagonals for where the poses lie
+    /// in their cells and divided by its worst overshoot of the straight line.
+    /// `None` when no path exists or the node limit is reached first.
+    pub fn plan_shortest(
+        &mut self,
+        raster: &OccupancyGrid,
+        (start, goal): (Pose, Pose),
+        r: f64,
+        config: &HybridConfig,
+        map: &MapQueries<'_>,
+    ) -> Option<Path> {
+        let grid = raster;
+        let res = grid.resolution();
+        let step = (res * 1.5 * std::f64::consts::SQRT_2).max(r * 0.2).min(r * std::f64::consts::FRAC_PI_2);
+        let bins = f64::from(config.heading_bins.max(8));
+        let key = |p: Pose| {
+            let h = p.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins;
+            ((p.position.x / res).floor() as i64, (p.position.y / res).floor() as i64, (h as u32) % bins as u32)
+        };
+        // A path's samples, half a cell apart, pass through a chain of cells that
+        // are not occupied, each a neighbour or a knight's move from the last.
+        self.distance_field(grid, goal.position, &KING_AND_KNIGHT, |k| !grid.occupied_cell(k));
+        let field = std::mem::take(&mut self.field);
+        let slack = 2.0 * std::f64::consts::SQRT_2;
+        let grid_bound = |p: Pose| match grid.cell(p.position) {
+            None => p.position.distance(goal.position),
+            Some(c) if field[c] == u32::MAX => f64::INFINITY,
+            Some(c) => (f64::from(field[c]) / f64::from(STRAIGHT) / KNIGHT_OVERSHOOT - slack).max(0.0) * res,
+        };
+        let found = self.search_shortest(map, (start, goal), (r, step), config, &key, &grid_bound);
+        self.field = field;
+        found
+    }
+
+    fn search_shortest(
+        &mut self,
+        &MapQueries { free, room: room_at }: &MapQueries<'_>,
+        (start, goal): (Pose, Pose),
+        (r, step): (f64, f64),
+        config: &HybridConfig,
+        key: &dyn Fn(Pose) -> (i64, i64, u32),
+        grid_bound: &dyn Fn(Pose) -> f64,
+    ) -> Option<Path> {
+        self.reached.clear();
+        self.shortest_open.clear();
+        self.closed.clear();
+        self.expanded = 0;
+        let mut seq = 0u32;
+        let mut push = |open: &mut BinaryHeap<Entry>, f: f64, node: u32, kind: EntryKind| {
+            open.push(Entry { f, seq, node, kind });
+            seq += 1;
+        };
+        let bound = |p: Pose| grid_bound(p).max(p.position.distance(goal.position));
+        self.reached.push(Reached { pose: start, g: 0.0, room: f64::NEG_INFINITY, parent: u32::MAX, turn: None });
+        push(&mut self.shortest_open, bound(start), 0, EntryKind::Fresh);
+        while let Some(Entry { f, node, kind, .. }) = self.shortest_open.pop() {
+            let n = self.reached[node as usize];
+            match kind {
+                EntryKind::Shot => {
+                    // Nothing left is shorter: the first free shot is the answer.
+                    let shot = DubinsPath::shortest(n.pose, goal, r).ok()?.to_path();
+                    if shot.segments().iter().all(free) {
+                        return Some(self.read_back(node, (start, r, step), &shot));
+                    }
+                    continue;
+                }
+                EntryKind::Fresh => {
+                    if self.closed.get(&key(n.pose)).is_some_and(|g| *g <= n.g) {
+                        continue;
+                    }
+                    let Ok(shot) = DubinsPath::shortest(n.pose, goal, r) else { continue };
+                    let shot = shot.length();
+                    push(&mut self.shortest_open, n.g + shot, node, EntryKind::Shot);
+                    let bounded = n.g + shot.max(grid_bound(n.pose));
+                    if bounded > f {
+                        push(&mut self.shortest_open, bounded, node, EntryKind::Bounded);
+                        continue;
+                    }
+                }
+                EntryKind::Bounded => {}
+            }
+            let k = key(n.pose);
+            if self.closed.get(&k).is_some_and(|g| *g <= n.g) {
+                continue;
+            }
+            self.closed.insert(k, n.g);
+            self.expanded += 1;
+            if self.expanded > config.node_limit {
+                return None;
+            }
+            // Every point of a primitive is within `step` of the pose: with that
+            // much room, all three are free without asking the map (the room, a
+            // lower bound, is passed on less the step, and measured again where it
+            // runs out).
+            let room = if n.room >= step { n.room } else { room_at(n.pose.position) };
+            for turn in [None, Some(Turn::Left), Some(Turn::Right)] {
+                let piece = primitive(n.pose, turn, r, step);
+                let pose = end_pose(&piece, n.pose);
+                let g = n.g + step;
+                if self.closed.get(&key(pose)).is_some_and(|c| *c <= g) || (room < step && !free(&piece)) {
+                    continue;
+                }
+                let f = g + bound(pose);
+                if !f.is_finite() {
+                    continue;
+                }
+                let id = self.reached.len() as u32;
+                self.reached.push(Reached { pose, g, room: room - step, parent: node, turn });
+                push(&mut self.shortest_open, f, id, EntryKind::Fresh);
+            }
+        }
+        None
+    }
+
+    /// The path of [`HybridAStar::search_shortest`] to pose `last`, then `shot`.
+    fn read_back(&self, last: u32, (start, r, step): (Pose, f64, f64), shot: &Path) -> Path {
+        let mut pieces = Vec::new();
+        let mut at = last;
+        while at != 0 {
+            let n = &self.reached[at as usize];
+            pieces.push(primitive(self.reached[n.parent as usize].pose, n.turn, r, step));
+            at = n.parent;
+        }
+        pieces.reverse();
+        pieces.extend(shot.segments().iter().copied());
+        Path::new(start.heading, pieces)
     }
 
     fn search(
@@ -250,13 +521,7 @@ impl HybridAStar {
                 }
             }
             for turn in [None, Some(Turn::Left), Some(Turn::Right)] {
-                let piece = match turn {
-                    None => Segment::Line(Line { start: n.pose.position, direction: n.pose.direction(), length: step }),
-                    Some(t) => {
-                        let circle = DirectedCircle::through(n.pose.position, n.pose.direction(), r, t);
-                        Segment::Arc(Arc::new(circle, n.pose.direction(), step / r))
-                    }
-                };
+                let piece = primitive(n.pose, turn, r, step);
                 if !free.segment(&piece) {
                     continue;
                 }

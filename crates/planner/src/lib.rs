@@ -75,7 +75,7 @@ pub use flight::{
     Vehicle, turn_flown,
 };
 pub use grid_planner::{GridConfig, GridKeys, GridPlanner, KnownGridKeys};
-pub use hybrid_astar::{HybridAStar, HybridConfig};
+pub use hybrid_astar::{HybridAStar, HybridConfig, MapQueries};
 pub use interface::{Begin, Counters, Decision, EventNote, Observation, PlanEvent, Planner, TickNote};
 pub use names::{Named, UnknownName};
 pub use occupancy::OccupancyGrid;

@@ -100,6 +100,11 @@ impl OccupancyGrid {
         (self.nx, self.ny)
     }
 
+    /// Whether cell `c` (row-major) is within the inflation of an occupied cell.
+    pub fn blocked_cell(&self, c: usize) -> bool {
+        self.near[c] > 0
+    }
+
     /// Whether cell `c` (row-major) holds an obstacle seen.
     pub fn occupied_cell(&self, c: usize) -> bool {
         self.evidence[c] > 0
@@ -122,6 +127,27 @@ impl OccupancyGrid {
                 self.new.push(c);
             }
         }
+    }
+
+    /// The cells that meet the box `[lo, hi]`, each with its centre.
+    pub(crate) fn cells_meeting(&self, lo: DVec2, hi: DVec2) -> impl Iterator<Item = (usize, DVec2)> + use<> {
+        let q0 = ((lo - self.origin) / self.resolution).floor().max(DVec2::ZERO);
+        let q1 = ((hi - self.origin) / self.resolution).floor();
+        let (x0, y0) = (q0.x as usize, q0.y as usize);
+        let (x1, y1) =
+            ((q1.x.max(-1.0) as i64).min(self.nx as i64 - 1), (q1.y.max(-1.0) as i64).min(self.ny as i64 - 1));
+        let (origin, res, nx) = (self.origin, self.resolution, self.nx);
+        (y0 as i64..=y1).flat_map(move |y| {
+            (x0 as i64..=x1).map(move |x| {
+                let centre = origin + (DVec2::new(x as f64, y as f64) + 0.5) * res;
+                (y as usize * nx + x as usize, centre)
+            })
+        })
+    }
+
+    /// Marks cell `c` (row-major) occupied outright (a known map).
+    pub(crate) fn mark_occupied_cell(&mut self, c: usize) {
+        self.set_evidence(c, EVIDENCE_CAP);
     }
 
     /// Marks a cell occupied outright (a known map).

@@ -4,8 +4,9 @@
 //! - [`OnlinePlanner`]: the paper's algorithm (and, with `growth = 1`, the fixed-radius
 //!   baseline);
 //! - [`KnownPlanner`]: the known-map planner on the true obstacles' enclosing circles,
-//!   flown without sensing (the upper bound of quality), or hybrid A* on the
-//!   rasterised true map; on a moving scene, the clairvoyant predictive plan;
+//!   flown without sensing (the upper bound of quality), or hybrid A* for the
+//!   shortest path keeping the clearance from the true shapes; on a moving scene,
+//!   the clairvoyant predictive plan;
 //! - [`BugPlanner`], [`GridPlanner`], [`crate::VoPlanner`]: the baselines;
 //! - [`DirectPlanner`]: the obstacle-free Dubins path, never replanned (the floor).
 
@@ -17,8 +18,8 @@ use crate::bug::{BugConfig, BugPlanner};
 use crate::describe::{self, Description, Needs};
 use crate::error::{ConfigError, ConfigField, check_non_negative};
 use crate::flight::{Flight, FlightLog, FlightSetup, Timing, Vehicle};
-use crate::grid_planner::{GridConfig, GridKeys, GridPlanner, KnownGridKeys, true_map};
-use crate::hybrid_astar::{HybridAStar, HybridConfig};
+use crate::grid_planner::{GridConfig, GridKeys, GridPlanner, KnownGridKeys, known_raster};
+use crate::hybrid_astar::{HybridAStar, HybridConfig, MapQueries};
 use crate::interface::{Begin, Counters, Decision, Observation, PlanEvent, Planner, TickNote};
 use crate::occupancy::OccupancyGrid;
 use crate::online::{FixedKeys, OnlineConfig, OnlineKeys, OnlinePlanner};
@@ -332,13 +333,14 @@ impl<P: Planner + ?Sized> Planner for Box<P> {
 
 /// What a map-knowing planner plans on.
 #[derive(Debug)]
-enum KnownMap {
+enum KnownMap<'w> {
     /// The tangent graph over the obstacles' avoidance circles.
     Circles(Vec<geometry::Circle>),
     /// A moving scene's clairvoyant plan, made when the planner is built.
     Moving(Option<geometry::Path>),
-    /// Hybrid A* on the rasterised true map.
-    Grid(Box<OccupancyGrid>, HybridConfig),
+    /// Hybrid A* on the true map: exact clearance checks, and a raster of the
+    /// cells no path enters for the bound and the closed set.
+    Grid { world: &'w World, clearance: f64, raster: Box<OccupancyGrid>, search: HybridConfig },
 }
 
 /// A planner that knows the map: plans once at the start and flies that path without
@@ -346,16 +348,16 @@ enum KnownMap {
 /// planner on the true obstacles' enclosing circles); [`KnownPlanner::on_grid`] the
 /// hybrid A* reference (kind `known_grid`).
 #[derive(Debug)]
-pub struct KnownPlanner {
-    map: KnownMap,
+pub struct KnownPlanner<'w> {
+    map: KnownMap<'w>,
     turn_radius: f64,
     found: bool,
 }
 
-impl KnownPlanner {
+impl<'w> KnownPlanner<'w> {
     /// For `world`, each obstacle's enclosing circle inflated by `clearance` metres
     /// (and to at least `turn_radius`).
-    pub fn new(world: &World, clearance: f64, turn_radius: f64) -> KnownPlanner {
+    pub fn new(world: &World, clearance: f64, turn_radius: f64) -> KnownPlanner<'w> {
         let circles = avoidance_circles(world.obstacles().iter().map(|o| o.enclosing_circle()), clearance, turn_radius);
         KnownPlanner { map: KnownMap::Circles(circles), turn_radius, found: true }
     }
@@ -363,26 +365,45 @@ impl KnownPlanner {
     /// For a moving scene: the clairvoyant plan of [`crate::predict::clairvoyant_plan`]
     /// from `start` to `goal` at `speed`, given the true shapes and velocities at
     /// time 0 (a reference, not a proven optimum).
-    pub fn moving(world: &World, clearance: f64, vehicle: &Vehicle, (start, goal): (Pose, Pose)) -> KnownPlanner {
+    pub fn moving(world: &World, clearance: f64, vehicle: &Vehicle, (start, goal): (Pose, Pose)) -> KnownPlanner<'w> {
         let path = crate::predict::clairvoyant_plan(world, (start, goal), *vehicle, clearance);
         KnownPlanner { map: KnownMap::Moving(path), turn_radius: vehicle.turn_radius, found: true }
     }
 
-    /// Hybrid A* on `world` rasterised at the config's resolution and inflated by its
-    /// clearance, over a grid covering start, goal and every obstacle.
-    pub fn on_grid(world: &World, config: GridConfig, turn_radius: f64, start: Pose, goal: Pose) -> KnownPlanner {
-        let grid = true_map(world, &config, turn_radius, start, goal);
-        KnownPlanner { map: KnownMap::Grid(Box::new(grid), config.search), turn_radius, found: true }
+    /// Hybrid A* on `world` ([`HybridAStar::plan_shortest`]): every piece keeps
+    /// the config's clearance from the true shapes (an exact query), over a raster
+    /// at the config's resolution covering start, goal and every obstacle.
+    pub fn on_grid(
+        world: &'w World,
+        config: GridConfig,
+        turn_radius: f64,
+        start: Pose,
+        goal: Pose,
+    ) -> KnownPlanner<'w> {
+        let raster = Box::new(known_raster(world, &config, turn_radius, start, goal));
+        let map = KnownMap::Grid { world, clearance: config.clearance, raster, search: config.search };
+        KnownPlanner { map, turn_radius, found: true }
     }
 }
 
-impl Planner for KnownPlanner {
+impl Planner for KnownPlanner<'_> {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
         let r = self.turn_radius;
         let path = match &self.map {
             KnownMap::Circles(circles) => TangentGraph::new().plan(start, goal, r, circles).ok(),
             KnownMap::Moving(path) => path.clone(),
-            KnownMap::Grid(grid, search) => HybridAStar::new().plan(grid, start, goal, r, 0.0, search),
+            KnownMap::Grid { world, clearance, raster, search } => {
+                let free = |s: &geometry::Segment| world.segment_collision(s, *clearance).is_none();
+                // Farther than this beyond the clearance, a piece is free by the same test.
+                let room = |p| world.clearance(p).map_or(f64::INFINITY, |(_, d)| d - *clearance - sensor::CONTACT_EPS);
+                HybridAStar::new().plan_shortest(
+                    raster,
+                    (start, goal),
+                    r,
+                    search,
+                    &MapQueries { free: &free, room: &room },
+                )
+            }
         };
         self.found = path.is_some();
         path.map_or(Begin::NoPath, Begin::Follow)

@@ -110,6 +110,32 @@ fn box_gap(node: &BvhNode, lo: DVec2, hi: DVec2) -> f64 {
     gap.length()
 }
 
+/// A lower bound of the distance between anything in the box `(lo, hi)` and
+/// `segment`, whose own box is `(slo, shi)`: the larger of the gap between the boxes
+/// and, for a line, the box's distance to the line's carrier, for an arc how far the
+/// box lies inside or outside the arc's circle; tighter than the gap between the boxes
+/// alone for a long diagonal line or a large arc. Less a nanometre against round-off (it prunes, so it must not exceed
+/// the truth).
+fn segment_box_gap(lo: DVec2, hi: DVec2, segment: &Segment, (slo, shi): (DVec2, DVec2)) -> f64 {
+    let boxes = (lo - shi).max(slo - hi).max(DVec2::ZERO).length();
+    let own = match segment {
+        Segment::Line(l) => {
+            // The box's distance to the line's carrier: its centre's distance less
+            // the box's half extent across the line.
+            let normal = l.direction.perp();
+            let (centre, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+            (normal.dot(centre - l.start).abs() - normal.abs().dot(half)).max(0.0)
+        }
+        Segment::Arc(a) => {
+            let (c, r) = (a.circle.center, a.circle.radius);
+            let far = (c - lo).abs().max((c - hi).abs()).length();
+            let near = (lo - c).max(c - hi).max(DVec2::ZERO).length();
+            (near - r).max(r - far).max(0.0)
+        }
+    };
+    (boxes.max(own) - 1e-9).max(0.0)
+}
+
 /// Where the ray `origin + t d` (`inv` = 1/d componentwise) enters the node's box: the
 /// entry parameter clamped at zero, or infinity if it misses. The slab test without
 /// branches; a zero direction component gives infinite slabs, and `min`/`max`
@@ -339,8 +365,7 @@ impl World {
     /// between them (zero when they touch or overlap), metres; `None` in an empty
     /// world.
     pub fn segment_clearance(&self, segment: &Segment) -> Option<(ObstacleId, f64)> {
-        let (lo, hi) = segment.aabb();
-        self.nearest_within(lo, hi, f64::INFINITY, |o| o.distance_to_segment(segment))
+        self.nearest_to_segment(segment, f64::INFINITY, |o| o.distance_to_segment(segment))
     }
 
     /// The obstacle a vehicle of `body_radius` metres flying `segment` collides with:
@@ -348,9 +373,8 @@ impl World {
     /// radius counts, decided by the tolerance, not by round-off). Exact for lines and
     /// arcs; no sampling.
     pub fn segment_collision(&self, segment: &Segment, body_radius: f64) -> Option<ObstacleId> {
-        let (lo, hi) = segment.aabb();
         let limit = body_radius + CONTACT_EPS;
-        self.nearest_within(lo, hi, limit, |o| o.distance_to_segment(segment)).map(|(id, _)| id)
+        self.nearest_to_segment(segment, limit, |o| o.distance_to_segment(segment)).map(|(id, _)| id)
     }
 
     /// The obstacle nearest to a vehicle flying `segment` at `speed` m/s from time
@@ -363,7 +387,7 @@ impl World {
     /// the minimum over many queries keeps the tolerance).
     pub fn swept_clearance(&self, segment: &Segment, t0: f64, speed: f64, limit: f64) -> Option<(ObstacleId, f64)> {
         let (lo, hi) = segment.aabb();
-        let mut best = self.nearest_within(lo, hi, f64::INFINITY, |o| o.distance_to_segment(segment));
+        let mut best = self.nearest_to_segment(segment, f64::INFINITY, |o| o.distance_to_segment(segment));
         if self.movers.is_empty() {
             return best;
         }
@@ -423,11 +447,34 @@ impl World {
         limit: f64,
         distance: impl Fn(&Obstacle) -> f64,
     ) -> Option<(ObstacleId, f64)> {
+        self.nearest_by(limit, |node| box_gap(node, lo, hi), distance)
+    }
+
+    /// [`World::nearest_within`] for a path segment: boxes are passed over by their
+    /// distance to the segment itself ([`segment_box_gap`]), not to its box.
+    fn nearest_to_segment(
+        &self,
+        segment: &Segment,
+        limit: f64,
+        distance: impl Fn(&Obstacle) -> f64,
+    ) -> Option<(ObstacleId, f64)> {
+        let own = segment.aabb();
+        self.nearest_by(limit, |node| segment_box_gap(node.mins(), node.maxs(), segment, own), distance)
+    }
+
+    /// The obstacle minimising `distance`, among those whose box's `gap` is below
+    /// `limit`, if its distance is below `limit` (or zero when `limit` is zero).
+    fn nearest_by(
+        &self,
+        limit: f64,
+        gap: impl Fn(&BvhNode) -> f64,
+        distance: impl Fn(&Obstacle) -> f64,
+    ) -> Option<(ObstacleId, f64)> {
         // find_best keeps costs strictly below its bound; a zero limit means contact.
         let bound = if limit > 0.0 { limit } else { f64::MIN_POSITIVE };
         let (leaf, d) = self.bvh.find_best(
             bound,
-            |node: &BvhNode, _| box_gap(node, lo, hi),
+            |node: &BvhNode, _| gap(node),
             |leaf, _| Some(distance(&self.obstacles[self.leaf_id(leaf) as usize])),
         )?;
         Some((ObstacleId(self.leaf_id(leaf)), d))

@@ -93,17 +93,20 @@ fn fine_reference(clearance: f64) -> PlannerChoice {
 #[test]
 fn a_baffled_gap_is_taken_at_r_3_and_flown_round_at_r_8() {
     // The scene's claim, on the true map: through at r = 3 m keeping 2 m; at r = 8 m
-    // no way through even keeping only 1.5 m (with the wall closed off to ±90 m, so
-    // that the search can only go through, it finds nothing in 3 million nodes).
+    // no way through keeping 2 m (with the wall closed off to ±90 m, so that the
+    // search can only go through, it finds nothing in 3 million nodes). Keeping only
+    // 1.5 m there is one at r = 8 m: over the baffle's corner at 1.6 m and into the
+    // gap at a slant (found once the reference checked clearance on the true shapes;
+    // the raster it had inflated by up to 2.35 m hid it).
     let (world, start, goal) = baffled_gap(40.0);
     let log = fly(&world, start, goal, config(3.0, fine_reference(2.0)), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
     assert_eq!(log.outcome, Outcome::Success, "reference at r = 3: {:?}", log.metrics);
     assert!(through_gap(&log) && log.metrics.min_clearance >= 2.0, "reference at r = 3: {:?}", log.metrics);
     println!("baffled gap, r = 3: the reference flew {:.1} m through the gap", log.metrics.flown_length);
     let (closed, start, goal) = baffled_gap(90.0);
-    let log = fly(&closed, start, goal, config(8.0, fine_reference(1.5)), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    let log = fly(&closed, start, goal, config(8.0, fine_reference(2.0)), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
     assert!(!through_gap(&log) && log.outcome != Outcome::Success, "reference at r = 8: {:?}", log.metrics);
-    println!("baffled gap, r = 8, way round closed: the reference finds no way through keeping 1.5 m");
+    println!("baffled gap, r = 8, way round closed: the reference finds no way through keeping 2 m");
     // Both baselines keep 2 m (grid's default clearance; bug's standoff set to match);
     // grid searches up to 60,000 nodes, as in the channel test below.
     let search = HybridConfig { node_limit: 60_000, ..HybridConfig::default() };
@@ -186,4 +189,57 @@ fn grid_takes_a_sharp_gap_at_r_3() {
     assert!(through, "r = 3 should leave the channel by the gap");
     assert_curvature("grid", &log, 3.0);
     println!("channel: grid flew {:.1} m at r = 3 through the gap", log.metrics.flown_length);
+}
+
+/// The hybrid A* reference against an exact optimum: on round obstacles whose
+/// clearance-inflated discs are at least r wide, the tangent graph is the shortest path
+/// keeping the clearance. The reference keeps the clearance on the true shapes, so it
+/// can never be shorter, and its search is to come within 1% of it (it searches a
+/// lattice of 5° headings and primitives of one length, so not to within round-off).
+#[test]
+fn known_grid_is_within_one_percent_of_the_exact_optimum_on_round_obstacles() {
+    use planner::{Begin, KnownPlanner, Planner, TangentGraph};
+    let mut rng = ChaCha8Rng::seed_from_u64(26);
+    let (clearance, r) = (2.0, 5.0);
+    let mut worst: f64 = 1.0;
+    let mut scenes = 0;
+    while scenes < 24 {
+        use rand::Rng;
+        let count = rng.random_range(1..=5);
+        let discs: Vec<(DVec2, f64)> = (0..count)
+            .map(|_| {
+                (DVec2::new(rng.random_range(25.0..95.0), rng.random_range(-12.0..12.0)), rng.random_range(3.0..7.0))
+            })
+            .collect();
+        let (start, goal) = (Pose::new(0.0, 0.0, 0.0), Pose::new(120.0, rng.random_range(-10.0..10.0), 0.0));
+        let world = World::new(discs.iter().map(|&(c, radius)| Obstacle::circle(c, radius).unwrap()).collect());
+        let inflated: Vec<geometry::Circle> =
+            discs.iter().map(|&(c, radius)| geometry::Circle::new(c, radius + clearance)).collect();
+        // Scenes where start or goal is within an inflated disc have no path to compare.
+        if inflated
+            .iter()
+            .any(|c| c.center.distance(start.position) <= c.radius || c.center.distance(goal.position) <= c.radius)
+        {
+            continue;
+        }
+        let Ok(optimum) = TangentGraph::new().plan(start, goal, r, &inflated) else { continue };
+        let config = GridConfig {
+            clearance,
+            search: HybridConfig { node_limit: 400_000, ..HybridConfig::default() },
+            ..GridConfig::default()
+        };
+        let Begin::Follow(path) = KnownPlanner::on_grid(&world, config, r, start, goal).begin(start, goal) else {
+            panic!("scene {scenes}: the reference found no path; the optimum is {:.2} m", optimum.length());
+        };
+        for s in path.segments() {
+            let (_, d) = world.segment_clearance(s).unwrap();
+            assert!(d >= clearance, "scene {scenes}: a piece {d} m from an obstacle");
+        }
+        let ratio = path.length() / optimum.length();
+        assert!(ratio >= 1.0 - 1e-9, "scene {scenes}: {} below the optimum {}", path.length(), optimum.length());
+        assert!(ratio <= 1.01, "scene {scenes}: {} is {ratio} times the optimum {}", path.length(), optimum.length());
+        worst = worst.max(ratio);
+        scenes += 1;
+    }
+    println!("known-grid against the tangent-graph optimum, 24 scenes of 1-5 discs: worst {worst:.5}");
 }

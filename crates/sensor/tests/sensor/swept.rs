@@ -58,6 +58,23 @@ proptest! {
         let hit = world.segment_collision(&seg, body);
         prop_assert_eq!(hit.is_some(), exact < body);
     }
+
+    // The query passes boxes over by their distance to the segment itself (a line's
+    // carrier, an arc's circle): it must still find exactly the nearest obstacle's
+    // distance, as measuring every obstacle does.
+    #[test]
+    fn segment_clearance_equals_measuring_every_obstacle(
+        seed in 0u64..50,
+        seg in (0.0..100.0f64, 0.0..100.0f64).prop_flat_map(|(x, y)| segment(DVec2::new(x, y))),
+    ) {
+        let world = random_world(seed, 40);
+        let every = world.obstacles().iter().map(|o| o.distance_to_segment(&seg)).fold(f64::INFINITY, f64::min);
+        let (_, found) = world.segment_clearance(&seg).unwrap();
+        prop_assert_eq!(found, every);
+        for body in [0.0, 0.5, 2.0, 5.0] {
+            prop_assert_eq!(world.segment_collision(&seg, body).is_some(), every < body + sensor::CONTACT_EPS);
+        }
+    }
 }
 
 // A thin wall between two samples 1 m apart: sampling at that step steps over it,
