@@ -173,14 +173,15 @@ impl From<KnownGridKeys> for GridConfig {
     }
 }
 
-/// A grid covering start, goal and `extra` points with `margin` metres round them.
-fn grid_around(points: impl Iterator<Item = DVec2>, margin: f64, config: &GridConfig) -> OccupancyGrid {
+/// A grid of the config's resolution covering `points` with `margin` metres round
+/// them, inflating by `inflation` metres.
+fn grid_around(points: impl Iterator<Item = DVec2>, margin: f64, config: &GridConfig, inflation: f64) -> OccupancyGrid {
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
     for p in points {
         lo = lo.min(p);
         hi = hi.max(p);
     }
-    OccupancyGrid::new(lo - DVec2::splat(margin), hi + DVec2::splat(margin), config.resolution, config.clearance)
+    OccupancyGrid::new(lo - DVec2::splat(margin), hi + DVec2::splat(margin), config.resolution, inflation)
 }
 
 /// The path ahead as points every half cell, and how far along the vehicle is.
@@ -307,7 +308,8 @@ impl Planner for GridPlanner {
     fn begin(&mut self, start: Pose, goal: Pose) -> Begin {
         self.goal = goal;
         let margin = self.sensor.range + 4.0 * self.turn_radius + self.config.clearance;
-        self.grid = Some(grid_around([start.position, goal.position].into_iter(), margin, &self.config));
+        self.grid =
+            Some(grid_around([start.position, goal.position].into_iter(), margin, &self.config, self.config.clearance));
         match self.plan(start) {
             Some(path) => Begin::Follow(path),
             None => Begin::NoPath,
@@ -373,9 +375,9 @@ impl Planner for GridPlanner {
 /// `config.clearance` of an obstacle (the cell's centre closer than the clearance less
 /// half the cell's diagonal) are occupied; the grid does not inflate. No path that
 /// keeps the clearance enters an occupied cell, so the grid distance round them is a
-/// lower bound, and a path that samples one is known to come too close without an
-/// exact query. Whether a path keeps the clearance is decided exactly, on the true
-/// shapes ([`World::segment_collision`]).
+/// lower bound; the raster also keys the search's closed set. Whether a path keeps
+/// the clearance is not read from it: that is decided exactly, on the true shapes
+/// ([`World::segment_collision`]).
 pub(crate) fn known_raster(
     world: &World,
     config: &GridConfig,
@@ -388,13 +390,7 @@ pub(crate) fn known_raster(
         [a, b]
     });
     let points = [start.position, goal.position].into_iter().chain(corners);
-    let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
-    for p in points {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    let margin = DVec2::splat(4.0 * turn_radius + config.clearance);
-    let mut grid = OccupancyGrid::new(lo - margin, hi + margin, config.resolution, 0.0);
+    let mut grid = grid_around(points, 4.0 * turn_radius + config.clearance, config, 0.0);
     let inner = config.clearance - config.resolution * std::f64::consts::FRAC_1_SQRT_2;
     if inner > 0.0 {
         for o in world.obstacles() {

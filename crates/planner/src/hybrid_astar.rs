@@ -57,27 +57,6 @@ struct Reached {
     turn: Option<Turn>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Queued {
-    f: f64,
-    node: u32,
-}
-
-impl Eq for Queued {}
-
-impl Ord for Queued {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Min-heap on f; ties by insertion order, so the search is deterministic.
-        other.f.total_cmp(&self.f).then_with(|| other.node.cmp(&self.node))
-    }
-}
-
-impl PartialOrd for Queued {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
 /// What [`HybridAStar::plan_shortest`] asks of the known map.
 #[derive(Clone, Copy)]
 pub struct MapQueries<'a> {
@@ -94,10 +73,11 @@ impl std::fmt::Debug for MapQueries<'_> {
     }
 }
 
-/// What an entry of [`HybridAStar::plan_shortest`]'s open list stands for.
+/// What an entry of the open list stands for ([`HybridAStar::plan`] pushes only
+/// poses, as `Fresh`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum EntryKind {
-    /// A pose bounded by the grid distance alone.
+    /// A pose, bounded ([`HybridAStar::plan_shortest`]: by the grid distance alone).
     Fresh,
     /// A pose whose bound includes its Dubins distance.
     Bounded,
@@ -132,8 +112,7 @@ impl PartialOrd for Entry {
 #[derive(Debug, Default)]
 pub struct HybridAStar {
     nodes: Vec<Node>,
-    open: BinaryHeap<Queued>,
-    shortest_open: BinaryHeap<Entry>,
+    open: BinaryHeap<Entry>,
     reached: Vec<Reached>,
     closed: FxHashMap<(i64, i64, u32), f64>,
     expanded: usize,
@@ -161,18 +140,8 @@ const KING: [(i64, i64, u32); 8] = [
     (1, 1, DIAGONAL),
 ];
 
-/// The eight neighbours and the eight knight's moves: a grid distance within 2% of
-/// the straight-line one in every direction (the worst, at a slope of 1/5, is
-/// 1.04 / √1.04 = 1.0198 times it), where eight neighbours alone overshoot by up to 8%.
-const KING_AND_KNIGHT: [(i64, i64, u32); 16] = [
-    (-1, -1, DIAGONAL),
-    (0, -1, STRAIGHT),
-    (1, -1, DIAGONAL),
-    (-1, 0, STRAIGHT),
-    (1, 0, STRAIGHT),
-    (-1, 1, DIAGONAL),
-    (0, 1, STRAIGHT),
-    (1, 1, DIAGONAL),
+/// The eight knight's moves.
+const KNIGHTS: [(i64, i64, u32); 8] = [
     (-2, -1, KNIGHT),
     (-1, -2, KNIGHT),
     (1, -2, KNIGHT),
@@ -182,6 +151,20 @@ const KING_AND_KNIGHT: [(i64, i64, u32); 16] = [
     (1, 2, KNIGHT),
     (2, 1, KNIGHT),
 ];
+
+/// The eight neighbours and the eight knight's moves: a grid distance within 2% of
+/// the straight-line one in every direction (the worst, at a slope of 1/5, is
+/// 1.04 / √1.04 = 1.0198 times it), where eight neighbours alone overshoot by up to 8%.
+const KING_AND_KNIGHT: [(i64, i64, u32); 16] = {
+    let mut moves = [(0, 0, 0); 16];
+    let mut i = 0;
+    while i < 8 {
+        moves[i] = KING[i];
+        moves[i + 8] = KNIGHTS[i];
+        i += 1;
+    }
+    moves
+};
 
 /// The most [`KING_AND_KNIGHT`]'s distance exceeds the straight-line one, as a factor.
 const KNIGHT_OVERSHOOT: f64 = 1.02;
@@ -211,6 +194,33 @@ impl Free<'_> {
 
     fn path(&self, path: &Path) -> bool {
         path.segments().iter().all(|s| self.segment(s))
+    }
+}
+
+/// The primitives' length on cells of `res` metres at turning radius `r`: long
+/// enough to leave the cell, short enough to thread gaps.
+fn step_length(res: f64, r: f64) -> f64 {
+    (res * 1.5 * std::f64::consts::SQRT_2).max(r * 0.2).min(r * std::f64::consts::FRAC_PI_2)
+}
+
+/// The closed set's key of a pose: its cell of `res` metres and its heading bin.
+fn closed_key(res: f64, heading_bins: u32) -> impl Fn(Pose) -> (i64, i64, u32) {
+    let bins = f64::from(heading_bins.max(8));
+    move |p: Pose| {
+        let h = p.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins;
+        ((p.position.x / res).floor() as i64, (p.position.y / res).floor() as i64, (h as u32) % bins as u32)
+    }
+}
+
+/// A lower bound, metres, on the remaining length from `p` by the grid distance
+/// `field` (fifths of a cell): divided by `overshoot` (the most the field's moves
+/// exceed a straight line), less `slack` cells (where the poses lie in their
+/// cells). Off the grid only the straight line to `goal` bounds it.
+fn field_bound(grid: &OccupancyGrid, field: &[u32], goal: DVec2, p: Pose, (overshoot, slack): (f64, f64)) -> f64 {
+    match grid.cell(p.position) {
+        None => p.position.distance(goal),
+        Some(c) if field[c] == u32::MAX => f64::INFINITY,
+        Some(c) => (f64::from(field[c]) / f64::from(STRAIGHT) / overshoot - slack).max(0.0) * grid.resolution(),
     }
 }
 
@@ -308,14 +318,8 @@ impl HybridAStar {
         config: &HybridConfig,
     ) -> Option<Path> {
         let free = Free { grid, start, start_slack };
-        let res = grid.resolution();
-        // Long enough to leave the cell, short enough to thread gaps.
-        let step = (res * 1.5 * std::f64::consts::SQRT_2).max(r * 0.2).min(r * std::f64::consts::FRAC_PI_2);
-        let bins = f64::from(config.heading_bins.max(8));
-        let key = |p: Pose| {
-            let h = p.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins;
-            ((p.position.x / res).floor() as i64, (p.position.y / res).floor() as i64, (h as u32) % bins as u32)
-        };
+        let step = step_length(grid.resolution(), r);
+        let key = closed_key(grid.resolution(), config.heading_bins);
         let dubins =
             |p: Pose| DubinsPath::shortest(p, goal, r).map_or(p.position.distance(goal.position), |d| d.length());
         // First with the Dubins bound alone and a quarter of the nodes: enough in open
@@ -328,13 +332,8 @@ impl HybridAStar {
         // also within the start's slack.
         self.distance_field(grid, goal.position, &KING, |k| !grid.occupied_cell(k));
         let field = std::mem::take(&mut self.field);
-        let grid_distance = |p: Pose| match grid.cell(p.position) {
-            // Off the grid: unknown, so only the straight line bounds it.
-            None => p.position.distance(goal.position),
-            Some(c) if field[c] == u32::MAX => f64::INFINITY,
-            // Less a cell's diagonal: the pose is anywhere in its cell.
-            Some(c) => (f64::from(field[c]) / f64::from(STRAIGHT) - std::f64::consts::SQRT_2).max(0.0) * res,
-        };
+        // Less a cell's diagonal: the pose is anywhere in its cell.
+        let grid_distance = |p: Pose| field_bound(grid, &field, goal.position, p, (1.0, std::f64::consts::SQRT_2));
         let heuristic = |p: Pose| dubins(p).max(grid_distance(p));
         let found = self.search(&free, (start, goal), (r, step), config, &key, &heuristic);
         self.field = field;
@@ -367,24 +366,14 @@ impl HybridAStar {
         config: &HybridConfig,
         map: &MapQueries<'_>,
     ) -> Option<Path> {
-        let grid = raster;
-        let res = grid.resolution();
-        let step = (res * 1.5 * std::f64::consts::SQRT_2).max(r * 0.2).min(r * std::f64::consts::FRAC_PI_2);
-        let bins = f64::from(config.heading_bins.max(8));
-        let key = |p: Pose| {
-            let h = p.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * bins;
-            ((p.position.x / res).floor() as i64, (p.position.y / res).floor() as i64, (h as u32) % bins as u32)
-        };
+        let step = step_length(raster.resolution(), r);
+        let key = closed_key(raster.resolution(), config.heading_bins);
         // A path's samples, half a cell apart, pass through a chain of cells that
         // are not occupied, each a neighbour or a knight's move from the last.
-        self.distance_field(grid, goal.position, &KING_AND_KNIGHT, |k| !grid.occupied_cell(k));
+        self.distance_field(raster, goal.position, &KING_AND_KNIGHT, |k| !raster.occupied_cell(k));
         let field = std::mem::take(&mut self.field);
-        let slack = 2.0 * std::f64::consts::SQRT_2;
-        let grid_bound = |p: Pose| match grid.cell(p.position) {
-            None => p.position.distance(goal.position),
-            Some(c) if field[c] == u32::MAX => f64::INFINITY,
-            Some(c) => (f64::from(field[c]) / f64::from(STRAIGHT) / KNIGHT_OVERSHOOT - slack).max(0.0) * res,
-        };
+        let loosening = (KNIGHT_OVERSHOOT, 2.0 * std::f64::consts::SQRT_2);
+        let grid_bound = |p: Pose| field_bound(raster, &field, goal.position, p, loosening);
         let found = self.search_shortest(map, (start, goal), (r, step), config, &key, &grid_bound);
         self.field = field;
         found
@@ -400,7 +389,7 @@ impl HybridAStar {
         grid_bound: &dyn Fn(Pose) -> f64,
     ) -> Option<Path> {
         self.reached.clear();
-        self.shortest_open.clear();
+        self.open.clear();
         self.closed.clear();
         self.expanded = 0;
         let mut seq = 0u32;
@@ -410,8 +399,8 @@ impl HybridAStar {
         };
         let bound = |p: Pose| grid_bound(p).max(p.position.distance(goal.position));
         self.reached.push(Reached { pose: start, g: 0.0, room: f64::NEG_INFINITY, parent: u32::MAX, turn: None });
-        push(&mut self.shortest_open, bound(start), 0, EntryKind::Fresh);
-        while let Some(Entry { f, node, kind, .. }) = self.shortest_open.pop() {
+        push(&mut self.open, bound(start), 0, EntryKind::Fresh);
+        while let Some(Entry { f, node, kind, .. }) = self.open.pop() {
             let n = self.reached[node as usize];
             match kind {
                 EntryKind::Shot => {
@@ -422,24 +411,21 @@ impl HybridAStar {
                     }
                     continue;
                 }
-                EntryKind::Fresh => {
-                    if self.closed.get(&key(n.pose)).is_some_and(|g| *g <= n.g) {
-                        continue;
-                    }
-                    let Ok(shot) = DubinsPath::shortest(n.pose, goal, r) else { continue };
-                    let shot = shot.length();
-                    push(&mut self.shortest_open, n.g + shot, node, EntryKind::Shot);
-                    let bounded = n.g + shot.max(grid_bound(n.pose));
-                    if bounded > f {
-                        push(&mut self.shortest_open, bounded, node, EntryKind::Bounded);
-                        continue;
-                    }
-                }
-                EntryKind::Bounded => {}
+                EntryKind::Fresh | EntryKind::Bounded => {}
             }
             let k = key(n.pose);
             if self.closed.get(&k).is_some_and(|g| *g <= n.g) {
                 continue;
+            }
+            if kind == EntryKind::Fresh {
+                let Ok(shot) = DubinsPath::shortest(n.pose, goal, r) else { continue };
+                let shot = shot.length();
+                push(&mut self.open, n.g + shot, node, EntryKind::Shot);
+                let bounded = n.g + shot.max(grid_bound(n.pose));
+                if bounded > f {
+                    push(&mut self.open, bounded, node, EntryKind::Bounded);
+                    continue;
+                }
             }
             self.closed.insert(k, n.g);
             self.expanded += 1;
@@ -464,7 +450,7 @@ impl HybridAStar {
                 }
                 let id = self.reached.len() as u32;
                 self.reached.push(Reached { pose, g, room: room - step, parent: node, turn });
-                push(&mut self.shortest_open, f, id, EntryKind::Fresh);
+                push(&mut self.open, f, id, EntryKind::Fresh);
             }
         }
         None
@@ -498,8 +484,9 @@ impl HybridAStar {
         self.closed.clear();
         self.expanded = 0;
         self.nodes.push(Node { pose: start, g: 0.0, parent: u32::MAX, piece: None });
-        self.open.push(Queued { f: heuristic(start), node: 0 });
-        while let Some(Queued { node, .. }) = self.open.pop() {
+        // Each pose is pushed once, as it is made: its index is its insertion order.
+        self.open.push(Entry { f: heuristic(start), seq: 0, node: 0, kind: EntryKind::Fresh });
+        while let Some(Entry { node, .. }) = self.open.pop() {
             let n = self.nodes[node as usize];
             let k = key(n.pose);
             if self.closed.get(&k).is_some_and(|g| *g <= n.g) {
@@ -536,7 +523,7 @@ impl HybridAStar {
                 }
                 let id = self.nodes.len() as u32;
                 self.nodes.push(Node { pose, g, parent: node, piece: Some(piece) });
-                self.open.push(Queued { f, node: id });
+                self.open.push(Entry { f, seq: id, node: id, kind: EntryKind::Fresh });
             }
         }
         None

@@ -100,11 +100,6 @@ impl OccupancyGrid {
         (self.nx, self.ny)
     }
 
-    /// Whether cell `c` (row-major) is within the inflation of an occupied cell.
-    pub fn blocked_cell(&self, c: usize) -> bool {
-        self.near[c] > 0
-    }
-
     /// Whether cell `c` (row-major) holds an obstacle seen.
     pub fn occupied_cell(&self, c: usize) -> bool {
         self.evidence[c] > 0

@@ -428,13 +428,7 @@ impl World {
         limit: f64,
         cost: impl Fn(&Obstacle) -> Option<f64>,
     ) -> Option<(ObstacleId, f64)> {
-        let bound = if limit > 0.0 { limit } else { f64::MIN_POSITIVE };
-        let (leaf, d) = self.bvh.find_best(
-            bound,
-            |node: &BvhNode, _| box_gap(node, p, p),
-            |leaf, _| cost(&self.obstacles[self.leaf_id(leaf) as usize]),
-        )?;
-        Some((ObstacleId(self.leaf_id(leaf)), d))
+        self.nearest_by(limit, |node| box_gap(node, p, p), cost)
     }
 
     /// The obstacle minimising `distance`, among those whose box is closer than
@@ -447,7 +441,7 @@ impl World {
         limit: f64,
         distance: impl Fn(&Obstacle) -> f64,
     ) -> Option<(ObstacleId, f64)> {
-        self.nearest_by(limit, |node| box_gap(node, lo, hi), distance)
+        self.nearest_by(limit, |node| box_gap(node, lo, hi), |o| Some(distance(o)))
     }
 
     /// [`World::nearest_within`] for a path segment: boxes are passed over by their
@@ -459,23 +453,24 @@ impl World {
         distance: impl Fn(&Obstacle) -> f64,
     ) -> Option<(ObstacleId, f64)> {
         let own = segment.aabb();
-        self.nearest_by(limit, |node| segment_box_gap(node.mins(), node.maxs(), segment, own), distance)
+        self.nearest_by(limit, |node| segment_box_gap(node.mins(), node.maxs(), segment, own), |o| Some(distance(o)))
     }
 
-    /// The obstacle minimising `distance`, among those whose box's `gap` is below
-    /// `limit`, if its distance is below `limit` (or zero when `limit` is zero).
+    /// The static obstacle minimising `cost` (`None`: not a candidate), among those
+    /// whose box's `gap` is below `limit`, if its cost is below `limit` (or zero when
+    /// `limit` is zero).
     fn nearest_by(
         &self,
         limit: f64,
         gap: impl Fn(&BvhNode) -> f64,
-        distance: impl Fn(&Obstacle) -> f64,
+        cost: impl Fn(&Obstacle) -> Option<f64>,
     ) -> Option<(ObstacleId, f64)> {
         // find_best keeps costs strictly below its bound; a zero limit means contact.
         let bound = if limit > 0.0 { limit } else { f64::MIN_POSITIVE };
         let (leaf, d) = self.bvh.find_best(
             bound,
             |node: &BvhNode, _| gap(node),
-            |leaf, _| Some(distance(&self.obstacles[self.leaf_id(leaf) as usize])),
+            |leaf, _| cost(&self.obstacles[self.leaf_id(leaf) as usize]),
         )?;
         Some((ObstacleId(self.leaf_id(leaf)), d))
     }
