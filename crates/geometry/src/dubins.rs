@@ -2,9 +2,11 @@
 //!
 //! All six words are built from directed circles: the four CSC words from the one
 //! tangent routine of [`crate::tangent`] (equal radii), the two CCC words from a middle
-//! circle touching both end circles. [`DubinsPath::shortest`] prunes with cheap lower
-//! bounds (tangent lengths and trig-free arc bounds) so that it usually evaluates the
-//! arcs of only one or two words exactly.
+//! circle touching both end circles. For a goal far enough away, [`DubinsPath::shortest`]
+//! builds only the one or two words the query's class leaves (Shkel and Lumelsky's
+//! classification, in `dubins/classify.rs`). Otherwise it prunes the six with cheap
+//! lower bounds (tangent lengths and trig-free arc bounds), so that it usually
+//! evaluates the arcs of only one or two words exactly.
 //!
 //! Degenerate inputs are exact: the `f64` pass flags a query where round-off could
 //! pick the wrong branch (nearly coincident or touching circles, the CCC limit, an arc
@@ -24,6 +26,8 @@ use crate::path::{Path, segment_pose};
 use crate::pose::{DirectedCircle, Pose};
 use crate::segment::{Arc, Line, Segment};
 use crate::tangent::TangentSetup;
+
+mod classify;
 
 /// Relative slack on the CCC existence test `|c1 - c0| <= 4r`, so that end circles
 /// exactly 4r apart (middle circle touching both in one point) are not lost to
@@ -213,7 +217,7 @@ impl Candidate {
     }
 
     /// The path itself, from the angles [`Candidate::evaluate`] found.
-    #[inline]
+    #[inline(always)]
     fn into_path(self, ends: &Ends, sweeps: [f64; 3]) -> DubinsPath {
         let (t0, t1) = self.word.end_turns();
         let (first, last) = (ends.circle(0, t0), ends.circle(1, t1));
@@ -251,9 +255,17 @@ impl Candidates {
     }
 
     /// Adds the candidate of a CSC `word` (an infeasible one gets an infinite bound).
-    /// Inlined into each call so that the word's turns fold into constants.
     #[inline(always)]
     fn add_csc(&mut self, ends: &Ends, word: DubinsWord) {
+        let candidate = self.csc(ends, word);
+        self.push(candidate);
+    }
+
+    /// The candidate of a CSC `word` (an infeasible one gets an infinite bound),
+    /// noting whether it is fragile. Inlined into each call so that the word's turns
+    /// fold into constants.
+    #[inline(always)]
+    fn csc(&mut self, ends: &Ends, word: DubinsWord) -> Candidate {
         let (t0, t1) = word.end_turns();
         let first = ends.circle(0, t0);
         let last = ends.circle(1, t1);
@@ -262,7 +274,7 @@ impl Candidates {
         // Near-coincident circles (outer words) or near-touching ones (inner words):
         // the tangent's direction or existence is round-off.
         self.fragile |= setup.length_sq.abs() <= FRAGILE * ends.scale * ends.scale;
-        let candidate = if setup.is_degenerate(&first, &last) {
+        if setup.is_degenerate(&first, &last) {
             let h1 = ends.goal_direction;
             let lower_bound = r * sweep_lower_bound(a0, a1, t0);
             Candidate { word, enter: h1, leave: h1, line: 0.0, lower_bound, ..Candidate::NONE }
@@ -275,8 +287,7 @@ impl Candidates {
                 }
                 None => Candidate { word, ..Candidate::NONE },
             }
-        };
-        self.push(candidate);
+        }
     }
 
     /// Adds the candidates of a CCC `word`: its two middle circles, or with
@@ -381,10 +392,35 @@ impl DubinsPath {
     pub fn shortest(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
         let ends = Ends::new(start, goal, turn_radius)?;
         // Matched rather than chained through Option combinators, which copy the path.
-        match fast_shortest(&ends, goal) {
+        match fast_shortest(&ends, goal, true) {
             Some(path) => Ok(path),
             None => exact(&ends, goal).ok_or(GeometryError::NotRepresentable),
         }
+    }
+
+    /// [`DubinsPath::shortest`] without the classification of long queries: every
+    /// query searched over all six words (for tests and measurements).
+    ///
+    /// # Errors
+    /// As [`DubinsPath::shortest`].
+    #[doc(hidden)]
+    pub fn shortest_of_all_six(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        match fast_shortest(&ends, goal, false) {
+            Some(path) => Ok(path),
+            None => exact(&ends, goal).ok_or(GeometryError::NotRepresentable),
+        }
+    }
+
+    /// Whether `DubinsPath::shortest` decides this query by its class, building only
+    /// the words the class leaves (for tests and measurements).
+    ///
+    /// # Errors
+    /// As [`DubinsPath::shortest`].
+    #[doc(hidden)]
+    pub fn is_classified(start: Pose, goal: Pose, turn_radius: f64) -> Result<bool, GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        Ok(classify::add_long_case_words(&ends, goal.position, &mut Candidates::new()))
     }
 
     /// Whether [`DubinsPath::shortest`] decides this query in `f64`, without the
@@ -395,7 +431,7 @@ impl DubinsPath {
     #[doc(hidden)]
     pub fn decided_in_f64(start: Pose, goal: Pose, turn_radius: f64) -> Result<bool, GeometryError> {
         let ends = Ends::new(start, goal, turn_radius)?;
-        Ok(fast_shortest(&ends, goal).is_some())
+        Ok(fast_shortest(&ends, goal, true).is_some())
     }
 
     /// [`DubinsPath::shortest`] decided in double-double arithmetic whatever the
@@ -507,18 +543,26 @@ impl DubinsPath {
 
 /// The shortest path decided in `f64`: `None` when some word sits where `f64`
 /// cannot decide (see [`FRAGILE`]) or the answer is not [`representable`].
-#[inline]
-fn fast_shortest(ends: &Ends, goal: Pose) -> Option<DubinsPath> {
+///
+/// With `by_class`, a query in the long case builds only the words its class leaves
+/// ([`classify`]); without, every query is searched over all six words (the
+/// reference the classification is tested against).
+#[inline(always)]
+fn fast_shortest(ends: &Ends, goal: Pose, by_class: bool) -> Option<DubinsPath> {
     let mut candidates = Candidates::new();
-    candidates.add_csc(ends, DubinsWord::LSL);
-    candidates.add_csc(ends, DubinsWord::RSR);
-    candidates.add_csc(ends, DubinsWord::LSR);
-    candidates.add_csc(ends, DubinsWord::RSL);
+    let long = by_class && classify::add_long_case_words(ends, goal.position, &mut candidates);
+    if !long {
+        candidates.add_csc(ends, DubinsWord::LSL);
+        candidates.add_csc(ends, DubinsWord::RSR);
+        candidates.add_csc(ends, DubinsWord::LSR);
+        candidates.add_csc(ends, DubinsWord::RSL);
+    }
     let mut best = None;
     candidates.improve(ends, &mut best);
     // An optimal CCC path has a middle arc above π, so it is longer than πr: when
-    // a CSC path is no longer, the CCC words cannot win and are not built.
-    if best.is_none_or(|(len, ..)| len > std::f64::consts::PI * ends.radius) {
+    // a CSC path is no longer, the CCC words cannot win and are not built. In the
+    // long case no CCC word can win.
+    if !long && best.is_none_or(|(len, ..)| len > std::f64::consts::PI * ends.radius) {
         candidates.add_ccc(ends, DubinsWord::RLR, true);
         candidates.add_ccc(ends, DubinsWord::LRL, true);
         candidates.improve(ends, &mut best);

@@ -2,6 +2,7 @@
 #![allow(clippy::float_cmp)] // exact cases: zero lengths, identical answers
 //! fewer links on a 2-core machine).
 
+mod classification;
 mod cross_check;
 mod degenerate;
 mod distance;
