@@ -25,14 +25,17 @@
 //! 4. *Safety filter:* a curvature from rule 2 whose arc over the next `r + standoff`
 //!    metres passes within `standoff / 2` of a remembered hit is replaced by the one of
 //!    21 curvatures in `[-1/r, 1/r]` whose arc runs clear furthest, if one runs further
-//!    (on a tie the nearest to the law's, then the one turning away from the boundary).
+//!    (on a tie the nearest to the law's, then the one turning away from the boundary:
+//!    `beats`). The hits are bucketed in cells of `standoff / 2` so that an arc
+//!    sample looks at nine cells, and the curvatures are flown outwards from the law's,
+//!    stopping once no further one can win.
 //!
 //! Each start of following and each leave counts as a replan; hits within
 //! `safe_distance` are its detections.
 
 use geometry::{DVec2, DubinsPath, Path, Pose, Segment};
 
-use crate::clear_run::{clear_run, curvature_grid};
+use crate::clear_run::{NearPoints, clear_run, curvature_grid};
 use crate::describe::{Description, FIELD_OF_VIEW, Key, Needs, RAYS, SAFE_DISTANCE};
 use crate::error::{ConfigError, ConfigField, check_positive, check_safe_distance};
 use crate::interface::{Begin, Counters, Decision, Observation, Planner};
@@ -116,8 +119,8 @@ pub struct BugPlanner {
     mode: Mode,
     memory: Vec<DVec2>,
     next: usize,
-    /// The remembered hits near the vehicle (a buffer reused every tick).
-    near: Vec<DVec2>,
+    /// The remembered hits near the vehicle, bucketed (buffers reused every tick).
+    near: NearPoints,
     last: Option<(f64, DVec2, f64)>,
     ticks: u32,
     counters: Counters,
@@ -139,7 +142,7 @@ impl BugPlanner {
             mode: Mode::ToGoal,
             memory: Vec::with_capacity(MEMORY),
             next: 0,
-            near: Vec::with_capacity(MEMORY),
+            near: NearPoints::default(),
             last: None,
             ticks: 0,
             counters: Counters::default(),
@@ -185,8 +188,19 @@ impl BugPlanner {
     /// path that is flown).
     fn clear_path(&self, pose: Pose) -> Option<DubinsPath> {
         let dubins = DubinsPath::shortest(pose, self.goal, self.turn_radius).ok()?;
-        let mut near = self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range);
-        near.all(|p| Self::distance_to_path(dubins.segments(), *p) >= self.config.standoff).then_some(dubins)
+        let standoff = self.config.standoff;
+        // A hit outside every piece's box grown by the standoff (and a micrometre,
+        // so that round-off in the box or the distance cannot matter) is further than
+        // the standoff from the path: the exact distance is asked only inside.
+        let grow = DVec2::splat(standoff + 1e-6);
+        let boxes = dubins.segments().map(|s| {
+            let (lo, hi) = s.aabb();
+            (lo - grow, hi + grow)
+        });
+        let inside = |p: &DVec2| boxes.iter().any(|(lo, hi)| p.cmpge(*lo).all() && p.cmple(*hi).all());
+        let mut near =
+            self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range && inside(p));
+        near.all(|p| Self::distance_to_path(dubins.segments(), *p) >= standoff).then_some(dubins)
     }
 
     /// `k`, or if its arc runs within `standoff / 2` of a remembered hit in the next
@@ -196,8 +210,8 @@ impl BugPlanner {
         let margin = 0.5 * self.config.standoff;
         let horizon = self.turn_radius + self.config.standoff;
         let reach = horizon + margin;
-        self.near.clear();
-        self.near.extend(self.memory.iter().filter(|p| p.distance_squared(pose.position) <= reach * reach));
+        // Cells as wide as the margin: an arc sample looks at the 3 x 3 cells round it.
+        self.near.rebuild(pose.position, reach, margin, &self.memory);
         if self.near.is_empty() {
             return k;
         }
@@ -207,20 +221,42 @@ impl BugPlanner {
             return k;
         }
         let k_max = 1.0 / self.turn_radius;
+        let mut grid = [0.0; CANDIDATES as usize];
+        for (slot, c) in grid.iter_mut().zip(curvature_grid(k_max, CANDIDATES)) {
+            *slot = c;
+        }
+        // Flown outwards from `k`, nearest first: once some arc runs the whole
+        // horizon (no arc runs further), every arc further from `k` than the best is
+        // left unflown, as it cannot win.
+        let near_k = |c: f64| (c - k).abs();
+        let (mut left, mut right) = (grid.partition_point(|&c| c < k), grid.partition_point(|&c| c < k));
         let mut best = (k, nominal);
-        for c in curvature_grid(k_max, CANDIDATES) {
-            let r = run(c);
-            let better = match r.total_cmp(&best.1) {
-                std::cmp::Ordering::Greater => true,
-                std::cmp::Ordering::Equal => match (c - k).abs().total_cmp(&(best.0 - k).abs()) {
-                    std::cmp::Ordering::Less => true,
-                    // Equally near: the one turning away from the boundary.
-                    std::cmp::Ordering::Equal => c * side < 0.0,
-                    std::cmp::Ordering::Greater => false,
-                },
-                std::cmp::Ordering::Less => false,
+        loop {
+            let next_left = left.checked_sub(1).map(|i| (i, near_k(grid[i])));
+            let next_right = (right < grid.len()).then(|| (right, near_k(grid[right])));
+            let (i, nearness) = match (next_left, next_right) {
+                (Some(l), Some(r)) => {
+                    if l.1 <= r.1 {
+                        l
+                    } else {
+                        r
+                    }
+                }
+                (Some(l), None) => l,
+                (None, Some(r)) => r,
+                (None, None) => break,
             };
-            if better {
+            if best.1 >= horizon && nearness > near_k(best.0) {
+                break;
+            }
+            if i < left {
+                left = i;
+            } else {
+                right = i + 1;
+            }
+            let c = grid[i];
+            let r = run(c);
+            if beats((c, r), best, k, side) {
                 best = (c, r);
             }
         }
@@ -252,11 +288,38 @@ impl BugPlanner {
     }
 }
 
+/// Whether the candidate `(c, run)` beats `best` for the safety filter: the longer
+/// clear run, then the curvature nearer the law's `k`, then between the two equally
+/// near (`k - d` and `k + d`) the one turning away from the boundary (`side` as in
+/// [`Mode::Follow`]), and if both or neither do, the larger or the smaller
+/// curvature. A strict order, so the winner does not depend on the order candidates
+/// are flown in; it is the winner of the filter's first form, which took them from
+/// `-1/r` up and kept a later one only when longer, nearer, or equally near and
+/// turning away.
+fn beats((c, run): (f64, f64), (b, best_run): (f64, f64), k: f64, side: f64) -> bool {
+    use std::cmp::Ordering::{Equal, Greater, Less};
+    match run.total_cmp(&best_run) {
+        Greater => true,
+        Less => false,
+        Equal => match (c - k).abs().total_cmp(&(b - k).abs()) {
+            Less => true,
+            Greater => false,
+            Equal => match (c * side < 0.0, b * side < 0.0) {
+                (true, false) => true,
+                (false, true) => false,
+                (true, true) => c > b,
+                (false, false) => c < b,
+            },
+        },
+    }
+}
+
 /// How far, metres (at most `horizon`), the arc of curvature `k` from `pose` runs
 /// before it comes within `margin` of one of `points` (sampled every `margin / 2`, at
-/// most 0.5 m, the last sample at the horizon).
-fn clear_arc(pose: Pose, k: f64, points: &[DVec2], margin: f64, horizon: f64) -> f64 {
-    let near = |p: DVec2| points.iter().any(|q| q.distance_squared(p) < margin * margin);
+/// most 0.5 m, the last sample at the horizon). `points` must have been built with
+/// cells of at least `margin`.
+fn clear_arc(pose: Pose, k: f64, points: &NearPoints, margin: f64, horizon: f64) -> f64 {
+    let near = |p: DVec2| points.any_within(p, margin);
     clear_run(&Segment::constant_curvature(pose, k, horizon), horizon, (0.5 * margin).min(0.5), near)
 }
 
@@ -324,6 +387,11 @@ mod tests {
     #[test]
     fn clear_arc_stops_short_of_a_point_and_the_filter_turns_clear_of_it() {
         let pose = Pose::new(0.0, 0.0, 0.0);
+        let clear_arc = |pose: Pose, k: f64, points: &[DVec2], margin: f64, horizon: f64| {
+            let mut near = NearPoints::default();
+            near.rebuild(pose.position, horizon + margin, margin, points);
+            clear_arc(pose, k, &near, margin, horizon)
+        };
         let point = [DVec2::new(5.0, 0.0)];
         // Straight on: within 1 m of the point from x = 4 on (sampled every 0.5 m).
         let straight = clear_arc(pose, 0.0, &point, 1.0, 10.0);
@@ -353,5 +421,88 @@ mod tests {
         // A hit ahead and to the left: the filter turns right whatever the boundary.
         bug.remember(DVec2::new(3.0, 2.0));
         assert!(bug.safe_curvature(pose, 0.0, -1.0) < 0.0);
+    }
+
+    /// The safety filter as first written: every remembered hit within reach scanned
+    /// at every arc sample, the curvatures flown from `-1/r` up, a later one kept
+    /// when it runs further, or as far and nearer the law's, or equally near and
+    /// turning away from the boundary.
+    fn first_form(bug: &BugPlanner, pose: Pose, k: f64, side: f64) -> f64 {
+        let margin = 0.5 * bug.config.standoff;
+        let horizon = bug.turn_radius + bug.config.standoff;
+        let reach = horizon + margin;
+        let near: Vec<DVec2> =
+            bug.memory.iter().copied().filter(|p| p.distance_squared(pose.position) <= reach * reach).collect();
+        if near.is_empty() {
+            return k;
+        }
+        let run = |c: f64| {
+            let blocked = |p: DVec2| near.iter().any(|q| q.distance_squared(p) < margin * margin);
+            clear_run(&Segment::constant_curvature(pose, c, horizon), horizon, (0.5 * margin).min(0.5), blocked)
+        };
+        let nominal = run(k);
+        if nominal >= horizon {
+            return k;
+        }
+        let mut best = (k, nominal);
+        for c in curvature_grid(1.0 / bug.turn_radius, CANDIDATES) {
+            let r = run(c);
+            let better = match r.total_cmp(&best.1) {
+                std::cmp::Ordering::Greater => true,
+                std::cmp::Ordering::Equal => match (c - k).abs().total_cmp(&(best.0 - k).abs()) {
+                    std::cmp::Ordering::Less => true,
+                    std::cmp::Ordering::Equal => c * side < 0.0,
+                    std::cmp::Ordering::Greater => false,
+                },
+                std::cmp::Ordering::Less => false,
+            };
+            if better {
+                best = (c, r);
+            }
+        }
+        best.0
+    }
+
+    // The bucketed, outward filter chooses what its first form chose, bit for bit:
+    // random hits round random poses, laws' curvatures on and off the grid (ties
+    // between equally near candidates included), both sides.
+    #[test]
+    fn the_filter_chooses_as_its_first_form_did() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(26);
+        let sensor = sensor::SensorConfig { rays: 31, ..sensor::SensorConfig::forward(30.0) };
+        let mut replaced = 0;
+        for round in 0..400 {
+            let r = [3.0, 8.0, rng.random_range(1.0..10.0)][round % 3];
+            let standoff = rng.random_range(1.0..5.0);
+            let mut bug = BugPlanner::new(BugConfig { safe_distance: 15.0, standoff }, r, &sensor);
+            let pose = Pose::new(rng.random_range(-100.0..100.0), rng.random_range(-100.0..100.0), rng.random_range(0.0..6.3));
+            // A few clusters of hits (obstacle boundaries) and some loose ones.
+            for _ in 0..rng.random_range(1..6) {
+                let centre = pose.position + DVec2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));
+                let size = rng.random_range(0.5..4.0);
+                for _ in 0..rng.random_range(1..80) {
+                    let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                    bug.remember(centre + DVec2::from_angle(a) * size);
+                }
+            }
+            for _ in 0..20 {
+                let k_max = 1.0 / r;
+                let k = match rng.random_range(0..3) {
+                    0 => 0.0,
+                    1 => curvature_grid(k_max, CANDIDATES).nth(rng.random_range(0..CANDIDATES as usize)).unwrap(),
+                    // Halfway between two grid curvatures: two candidates equally near.
+                    _ => k_max * (2.0 * (f64::from(rng.random_range(0..20u32)) + 0.5) / 20.0 - 1.0),
+                };
+                for side in [1.0, -1.0] {
+                    let expected = first_form(&bug, pose, k, side);
+                    let got = bug.safe_curvature(pose, k, side);
+                    assert_eq!(got.to_bits(), expected.to_bits(), "round {round}: k {k}, side {side}");
+                    replaced += usize::from(got != k);
+                }
+            }
+        }
+        // The filter replaced the law's curvature often enough for the test to mean something.
+        assert!(replaced > 1_000, "{replaced}");
     }
 }
