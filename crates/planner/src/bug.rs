@@ -198,8 +198,7 @@ impl BugPlanner {
             (lo - grow, hi + grow)
         });
         let inside = |p: &DVec2| boxes.iter().any(|(lo, hi)| p.cmpge(*lo).all() && p.cmple(*hi).all());
-        let mut near =
-            self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range && inside(p));
+        let mut near = self.memory.iter().filter(|p| p.distance(pose.position) <= self.sensor_range && inside(p));
         near.all(|p| Self::distance_to_path(dubins.segments(), *p) >= standoff).then_some(dubins)
     }
 
@@ -476,7 +475,8 @@ mod tests {
             let r = [3.0, 8.0, rng.random_range(1.0..10.0)][round % 3];
             let standoff = rng.random_range(1.0..5.0);
             let mut bug = BugPlanner::new(BugConfig { safe_distance: 15.0, standoff }, r, &sensor);
-            let pose = Pose::new(rng.random_range(-100.0..100.0), rng.random_range(-100.0..100.0), rng.random_range(0.0..6.3));
+            let pose =
+                Pose::new(rng.random_range(-100.0..100.0), rng.random_range(-100.0..100.0), rng.random_range(0.0..6.3));
             // A few clusters of hits (obstacle boundaries) and some loose ones.
             for _ in 0..rng.random_range(1..6) {
                 let centre = pose.position + DVec2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));

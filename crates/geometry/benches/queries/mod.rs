@@ -94,8 +94,8 @@ impl Queries {
             Solver::Theirs => {
                 let mut total = 0.0;
                 for (a, b, r) in &self.theirs {
-                    total +=
-                        TheirPath::shortest_from(black_box(*a), black_box(*b), black_box(*r)).map_or(0.0, |p| p.length());
+                    total += TheirPath::shortest_from(black_box(*a), black_box(*b), black_box(*r))
+                        .map_or(0.0, |p| p.length());
                 }
                 total
             }

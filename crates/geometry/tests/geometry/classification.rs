@@ -33,7 +33,8 @@ fn classified_paths_equal_the_all_six_search_on_random_queries() {
     for (half, lo, hi, n) in [(10.0, -1.0, 1.0, 100_000), (1_000.0, 0.0, 1.5, 100_000), (1e6, -3.0, 4.0, 50_000)] {
         let mut long = 0;
         for _ in 0..n {
-            let mut pose = || Pose::new(rng.random_range(-half..half), rng.random_range(-half..half), rng.random_range(-TAU..TAU));
+            let mut pose =
+                || Pose::new(rng.random_range(-half..half), rng.random_range(-half..half), rng.random_range(-TAU..TAU));
             let (a, b) = (pose(), pose());
             let r = 10f64.powf(rng.random_range(lo..hi));
             long += usize::from(same_as_all_six(a, b, r));
