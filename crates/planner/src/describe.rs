@@ -241,6 +241,12 @@ pub const CLEARANCE: Key = Key { name: "clearance", unit: "m", what: "inflation 
 pub const RESOLUTION: Key = Key { name: "resolution", unit: "m", what: "occupancy grid cell size" };
 /// A search's effort.
 pub const NODE_LIMIT: Key = Key { name: "node_limit", unit: "", what: "poses one hybrid A* search may expand" };
+/// The `known_grid` reference's node limit: 0 stands for the lattice's size.
+pub const LATTICE_NODE_LIMIT: Key = Key {
+    name: "node_limit",
+    unit: "",
+    what: "poses one hybrid A* search may expand (0: the raster's cells times the headings)",
+};
 
 /// Every built-in kind, in the order `runner kinds` lists them.
 pub const DESCRIPTIONS: &[&Description] = &[

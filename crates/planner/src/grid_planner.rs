@@ -69,7 +69,7 @@ pub(crate) const GRID: Description = Description {
 pub(crate) const KNOWN_GRID: Description = Description {
     name: "known_grid",
     summary: "hybrid A* for the shortest path keeping the clearance from the true shapes (a reference; static scenes only)",
-    keys: &[describe::CLEARANCE, describe::RESOLUTION, describe::NODE_LIMIT],
+    keys: &[describe::CLEARANCE, describe::RESOLUTION, describe::LATTICE_NODE_LIMIT],
     needs: Needs { senses: false, knows_map: true, range_rates: false, moving: false },
 };
 
@@ -155,14 +155,17 @@ pub struct KnownGridKeys {
     pub clearance: f64,
     /// Cell size, metres.
     pub resolution: f64,
-    /// Poses one search may expand.
+    /// Poses one search may expand; 0 (the default): the lattice's size, the raster's
+    /// cells times the headings.
     pub node_limit: usize,
 }
 
 impl Default for KnownGridKeys {
+    /// The grid planner's clearance and resolution; a node limit of 0, which is the
+    /// lattice's size (see [`crate::KnownPlanner::on_grid`]).
     fn default() -> Self {
         let k = GridKeys::default();
-        KnownGridKeys { clearance: k.clearance, resolution: k.resolution, node_limit: k.node_limit }
+        KnownGridKeys { clearance: k.clearance, resolution: k.resolution, node_limit: 0 }
     }
 }
 

@@ -61,7 +61,12 @@ impl PlannerChoice {
             PlannerChoice::Online(c) => c.validate(sensor.range),
             PlannerChoice::Known { clearance } => check_non_negative(ConfigField::Clearance, *clearance),
             PlannerChoice::Bug(c) => c.validate(sensor.rays, sensor.range),
-            PlannerChoice::Grid(c) | PlannerChoice::KnownGrid(c) => c.validate(),
+            PlannerChoice::Grid(c) => c.validate(),
+            // A node limit of 0: the lattice's size (`KnownPlanner::on_grid`).
+            PlannerChoice::KnownGrid(c) => {
+                GridConfig { search: HybridConfig { node_limit: c.search.node_limit.max(1), ..c.search }, ..*c }
+                    .validate()
+            }
             PlannerChoice::Direct => Ok(()),
             PlannerChoice::Vo(c) => c.validate(sensor.range),
             PlannerChoice::Custom(c) => c.validate(sensor),
@@ -372,7 +377,10 @@ impl<'w> KnownPlanner<'w> {
 
     /// Hybrid A* on `world` ([`HybridAStar::plan_shortest`]): every piece keeps
     /// the config's clearance from the true shapes (an exact query), over a raster
-    /// at the config's resolution covering start, goal and every obstacle.
+    /// at the config's resolution covering start, goal and every obstacle. A node
+    /// limit of 0 is the lattice's size: the raster's cells times the headings, so
+    /// that only a field with no path (or one that needs poses beyond the raster)
+    /// stops the search, however large the field.
     pub fn on_grid(
         world: &'w World,
         config: GridConfig,
@@ -381,7 +389,12 @@ impl<'w> KnownPlanner<'w> {
         goal: Pose,
     ) -> KnownPlanner<'w> {
         let raster = Box::new(known_raster(world, &config, turn_radius, start, goal));
-        let map = KnownMap::Grid { world, clearance: config.clearance, raster, search: config.search };
+        let mut search = config.search;
+        if search.node_limit == 0 {
+            let (nx, ny) = raster.dims();
+            search.node_limit = nx * ny * search.heading_bins as usize;
+        }
+        let map = KnownMap::Grid { world, clearance: config.clearance, raster, search };
         KnownPlanner { map, turn_radius, found: true }
     }
 }

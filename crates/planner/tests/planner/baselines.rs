@@ -243,3 +243,37 @@ fn known_grid_is_within_one_percent_of_the_exact_optimum_on_round_obstacles() {
     }
     println!("known-grid against the tangent-graph optimum, 24 scenes of 1-5 discs: worst {worst:.5}");
 }
+
+/// `known_grid`'s default node limit is the lattice's size, not the replanner's 4,000:
+/// in a dense forest (200 trees of 0.3-1 m in 120 x 40 m, r = 4 m) the default finds a
+/// path where 4,000 poses do not, and a limit of 0 is refused for `grid` only.
+#[test]
+fn known_grids_default_node_limit_is_the_lattice() {
+    use planner::{Begin, KnownGridKeys, KnownPlanner, Planner};
+    use rand::Rng;
+    let defaults: GridConfig = KnownGridKeys::default().into();
+    assert_eq!(defaults.search.node_limit, 0);
+    assert!(PlannerChoice::from(KnownGridKeys::default()).validate(&fan()).is_ok());
+    assert!(PlannerChoice::Grid(defaults).validate(&fan()).is_err());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (start, goal) = (Pose::new(-10.0, 0.0, 0.0), Pose::new(130.0, 0.0, 0.0));
+    let mut trees = Vec::new();
+    while trees.len() < 200 {
+        let c = DVec2::new(rng.random_range(0.0..120.0), rng.random_range(-20.0..20.0));
+        if c.distance(start.position) > 8.0 && c.distance(goal.position) > 8.0 {
+            trees.push(Obstacle::circle(c, rng.random_range(0.3..1.0)).unwrap());
+        }
+    }
+    let world = World::new(trees);
+    let plan = |config: GridConfig| KnownPlanner::on_grid(&world, config, 4.0, start, goal).begin(start, goal);
+    let Begin::Follow(path) = plan(defaults) else { panic!("the default limit found no path in the forest") };
+    for s in path.segments() {
+        assert!(world.segment_clearance(s).unwrap().1 >= defaults.clearance);
+    }
+    let old = GridConfig { search: HybridConfig { node_limit: 4000, ..defaults.search }, ..defaults };
+    assert!(matches!(plan(old), Begin::NoPath), "4,000 poses were enough: the scene does not test the default");
+    println!(
+        "known_grid in a 200-tree forest: {:.1} m with the lattice's limit, none within 4,000 poses",
+        path.length()
+    );
+}
