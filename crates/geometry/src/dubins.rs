@@ -230,8 +230,17 @@ impl Candidate {
             Segment::Line(Line { start, direction: self.enter, length: self.line })
         };
         let segments = [arc(first, ends.start_direction, sweeps[0]), middle, arc(last, self.leave, sweeps[2])];
-        let length = segments.iter().map(Segment::length).sum();
+        let length = self.path_length(ends, sweeps);
+        debug_assert_eq!(length.to_bits(), segments.iter().map(Segment::length).sum::<f64>().to_bits());
         DubinsPath { start: ends.start, turn_radius: ends.radius, word: self.word, segments, length }
+    }
+
+    /// The length of [`Candidate::into_path`]'s path, without building it: the sum
+    /// of its three pieces' lengths in order, as the path sums them.
+    #[inline(always)]
+    fn path_length(&self, ends: &Ends, sweeps: [f64; 3]) -> f64 {
+        let middle = if self.word.is_ccc() { ends.radius * sweeps[1] } else { self.line };
+        ends.radius * sweeps[0] + middle + ends.radius * sweeps[2]
     }
 }
 
@@ -423,6 +432,24 @@ impl DubinsPath {
         Ok(classify::add_long_case_words(&ends, goal.position, &mut Candidates::new()))
     }
 
+    /// The length of [`DubinsPath::shortest`]'s path, bit for bit, without building
+    /// the path: for searches that bound by it.
+    ///
+    /// # Errors
+    /// As [`DubinsPath::shortest`].
+    pub fn shortest_length(start: Pose, goal: Pose, turn_radius: f64) -> Result<f64, GeometryError> {
+        let ends = Ends::new(start, goal, turn_radius)?;
+        if let Some((sweeps, c)) = fast_best(&ends, goal, true) {
+            let length = c.path_length(&ends, sweeps);
+            if representable(start, goal, length) {
+                return Ok(length);
+            }
+            // As `fast_shortest`: an answer `f64` cannot represent goes to the
+            // double-double solver.
+        }
+        exact(&ends, goal).map(|p| p.length()).ok_or(GeometryError::NotRepresentable)
+    }
+
     /// Whether [`DubinsPath::shortest`] decides this query in `f64`, without the
     /// double-double fallback (for tests and measurements).
     ///
@@ -549,6 +576,15 @@ impl DubinsPath {
 /// reference the classification is tested against).
 #[inline(always)]
 fn fast_shortest(ends: &Ends, goal: Pose, by_class: bool) -> Option<DubinsPath> {
+    let (sweeps, c) = fast_best(ends, goal, by_class)?;
+    let path = c.into_path(ends, sweeps);
+    representable(path.start, goal, path.length).then_some(path)
+}
+
+/// The shortest word's candidate and swept angles decided in `f64` (`None` as for
+/// [`fast_shortest`], but before the representability test).
+#[inline(always)]
+fn fast_best(ends: &Ends, goal: Pose, by_class: bool) -> Option<([f64; 3], Candidate)> {
     let mut candidates = Candidates::new();
     let long = by_class && classify::add_long_case_words(ends, goal.position, &mut candidates);
     if !long {
@@ -571,8 +607,7 @@ fn fast_shortest(ends: &Ends, goal: Pose, by_class: bool) -> Option<DubinsPath> 
     // turning the same way always exists, of zero length when they coincide); none
     // comes out only when the arithmetic overflowed.
     let (_, sweeps, c) = best.filter(|(_, sweeps, c)| !candidates.fragile && !sweeps_fragile(c.word, *sweeps))?;
-    let path = c.into_path(ends, sweeps);
-    representable(&path, goal).then_some(path)
+    Some((sweeps, c))
 }
 
 /// The `f64` answer for one word: `Some(path or None for an infeasible word)` when
@@ -594,7 +629,7 @@ fn fast_word(ends: &Ends, goal: Pose, word: DubinsWord) -> Option<Option<DubinsP
         Some((_, sweeps, _)) if sweeps_fragile(word, sweeps) => None,
         Some((_, sweeps, c)) => {
             let path = c.into_path(ends, sweeps);
-            representable(&path, goal).then_some(Some(path))
+            representable(path.start, goal, path.length).then_some(Some(path))
         }
     }
 }
@@ -610,7 +645,7 @@ fn exact_path(ends: &Ends, goal: Pose, e: crate::dubins_dd::Exact) -> Option<Dub
         lower_bound: e.length,
     };
     let path = candidate.into_path(ends, e.sweeps);
-    representable(&path, goal).then_some(path)
+    representable(path.start, goal, path.length).then_some(path)
 }
 
 /// The shortest path decided in double-double (`None`: an overflow).
@@ -625,9 +660,9 @@ const CHORD_EPS: f64 = 1e-9;
 /// chord (the `f64` pass's circle centres lost the positions' digits, as when the
 /// radius dwarfs the distance by ~1e16; such a query then goes to the double-double
 /// solver, which works from the exact position difference).
-fn representable(path: &DubinsPath, goal: Pose) -> bool {
-    let chord = path.start.position.distance(goal.position);
-    path.length.is_finite() && path.length >= chord * (1.0 - CHORD_EPS)
+fn representable(start: Pose, goal: Pose, length: f64) -> bool {
+    let chord = start.position.distance(goal.position);
+    length.is_finite() && length >= chord * (1.0 - CHORD_EPS)
 }
 
 #[cfg(test)]
@@ -647,6 +682,27 @@ mod tests {
         assert!(close(p.length(), 10.0));
         assert_eq!(p.segment_lengths()[0], 0.0);
         assert_eq!(p.segment_lengths()[2], 0.0);
+    }
+
+    // The length-only query on the degenerate cases the fallback decides.
+    #[test]
+    fn shortest_length_is_the_paths_length_on_degenerate_queries() {
+        let cases = [
+            (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.0, 0.0), 1.0),
+            (Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 1.0, FRAC_PI_2), 1.0),
+            (Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 4.0, PI), 2.0),
+            (Pose::new(0.0, 0.0, 0.0), Pose::new(10.0, 0.0, 0.0), 1.0),
+            (Pose::new(0.0, 0.0, 0.0), Pose::new(0.5, 0.0, PI), 1.0),
+            (Pose::new(1e6, -1e6, 0.3), Pose::new(1e6 + 1e-9, -1e6, 0.3), 1e-3),
+        ];
+        for (a, b, r) in cases {
+            let path = DubinsPath::shortest(a, b, r).unwrap();
+            assert_eq!(DubinsPath::shortest_length(a, b, r).unwrap().to_bits(), path.length().to_bits(), "{a:?} {b:?}");
+        }
+        assert!(matches!(
+            DubinsPath::shortest_length(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0), -1.0),
+            Err(_)
+        ));
     }
 
     #[test]

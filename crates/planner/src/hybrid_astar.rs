@@ -321,7 +321,7 @@ impl HybridAStar {
         let step = step_length(grid.resolution(), r);
         let key = closed_key(grid.resolution(), config.heading_bins);
         let dubins =
-            |p: Pose| DubinsPath::shortest(p, goal, r).map_or(p.position.distance(goal.position), |d| d.length());
+            |p: Pose| DubinsPath::shortest_length(p, goal, r).unwrap_or_else(|_| p.position.distance(goal.position));
         // First with the Dubins bound alone and a quarter of the nodes: enough in open
         // fields. Only if that fails, the grid distance (a sweep of the whole grid).
         let quick = HybridConfig { node_limit: (config.node_limit / 4).max(1), ..*config };
@@ -418,8 +418,7 @@ impl HybridAStar {
                 continue;
             }
             if kind == EntryKind::Fresh {
-                let Ok(shot) = DubinsPath::shortest(n.pose, goal, r) else { continue };
-                let shot = shot.length();
+                let Ok(shot) = DubinsPath::shortest_length(n.pose, goal, r) else { continue };
                 push(&mut self.open, n.g + shot, node, EntryKind::Shot);
                 let bounded = n.g + shot.max(grid_bound(n.pose));
                 if bounded > f {

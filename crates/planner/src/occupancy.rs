@@ -176,7 +176,10 @@ impl OccupancyGrid {
             if hit && c.is_some() && c == end {
                 break;
             }
-            if let Some(c) = c {
+            // A cell already at the floor stays there (the clamp): nothing to do.
+            if let Some(c) = c
+                && self.evidence[c] > -EVIDENCE_CAP
+            {
                 self.set_evidence(c, self.evidence[c] - MISS);
             }
             let t = tx.min(ty);

@@ -1,5 +1,5 @@
 //! The word chosen by classification (long queries, design §4.5) against the search
-//! over all six words, which the cross-check and the 256-bit tests pin: the same path,
+//! over all six words (and `shortest_length` against the path's length), which the cross-check and the 256-bit tests pin: the same path,
 //! bit for bit, on random queries of every scale and on queries placed on the
 //! classification's own boundaries (quadrant edges, the long case's limit, switching
 //! functions at zero, where two words tie).
@@ -23,6 +23,9 @@ fn same_as_all_six(a: Pose, b: Pose, r: f64) -> bool {
         reference.word(),
         reference.length()
     );
+    // The length-only query answers the path's length, bit for bit.
+    let length = DubinsPath::shortest_length(a, b, r).expect("valid query");
+    assert_eq!(length.to_bits(), classified.length().to_bits(), "{a:?} -> {b:?}, r = {r}: shortest_length");
     DubinsPath::is_classified(a, b, r).expect("valid query")
 }
 
