@@ -699,10 +699,7 @@ mod tests {
             let path = DubinsPath::shortest(a, b, r).unwrap();
             assert_eq!(DubinsPath::shortest_length(a, b, r).unwrap().to_bits(), path.length().to_bits(), "{a:?} {b:?}");
         }
-        assert!(matches!(
-            DubinsPath::shortest_length(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0), -1.0),
-            Err(_)
-        ));
+        assert!(DubinsPath::shortest_length(Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0), -1.0).is_err());
     }
 
     #[test]
