@@ -228,7 +228,8 @@ impl BugPlanner {
         // horizon (no arc runs further), every arc further from `k` than the best is
         // left unflown, as it cannot win.
         let near_k = |c: f64| (c - k).abs();
-        let (mut left, mut right) = (grid.partition_point(|&c| c < k), grid.partition_point(|&c| c < k));
+        let split = grid.partition_point(|&c| c < k);
+        let (mut left, mut right) = (split, split);
         let mut best = (k, nominal);
         loop {
             let next_left = left.checked_sub(1).map(|i| (i, near_k(grid[i])));

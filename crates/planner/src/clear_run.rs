@@ -56,8 +56,8 @@ impl NearPoints {
         self.origin = centre - DVec2::splat(reach);
         self.cell = cell;
         self.inverse_cell = cell.recip();
-        // Saturating: a cell much finer than the reach caps the grid, which only
-        // makes cells hold more points.
+        // Capped: with a cell much finer than the reach, the last row and column
+        // also hold the points beyond the cap (still exact: the clamp is monotone).
         self.side = ((2.0 * reach / cell).ceil() as usize).clamp(1, 256);
         self.heads.clear();
         self.heads.resize(self.side * self.side, NONE);
