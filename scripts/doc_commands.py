@@ -25,7 +25,7 @@ SKIP = {
     "cargo test --workspace": "the test command: CI runs it first",
     "runner -- check": "CI runs `runner check` on its own (3 minutes)",
     "experiments/compare.toml": "2.5 minutes; `runner check` re-runs it",
-    "experiments/forest.toml": "40 seconds; `runner check` re-runs it",
+    "experiments/forest.toml": "a minute; `runner check` re-runs it",
     "submit.sh": "needs Slurm: scripts/slurm/test-local.sh runs it on a local cluster",
     "resume.sh": "needs Slurm: scripts/slurm/test-local.sh runs it on a local cluster",
     "squeue": "needs Slurm",
