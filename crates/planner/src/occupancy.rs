@@ -170,26 +170,33 @@ impl OccupancyGrid {
         let (mut tx, mut ty) = (next(ix, step.0, q.x, direction.x), next(iy, step.1, q.y, direction.y));
         let (dtx, dty) = (self.resolution / direction.x.abs(), self.resolution / direction.y.abs());
         let end = self.cell(from + length * direction);
+        // The end cell of a hit stops the walk; `usize::MAX` matches no cell.
+        let stop = if hit { end.unwrap_or(usize::MAX) } else { usize::MAX };
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
         loop {
-            let inside = ix >= 0 && iy >= 0 && (ix as usize) < self.nx && (iy as usize) < self.ny;
-            let c = inside.then(|| iy as usize * self.nx + ix as usize);
-            if hit && c.is_some() && c == end {
-                break;
+            if ix >= 0 && iy >= 0 && ix < nx && iy < ny {
+                let c = (iy * nx + ix) as usize;
+                if c == stop {
+                    break;
+                }
+                // A cell already at the floor stays there (the clamp): nothing to do.
+                let e = self.evidence[c];
+                if e > -EVIDENCE_CAP {
+                    self.set_evidence(c, e - MISS);
+                }
             }
-            // A cell already at the floor stays there (the clamp): nothing to do.
-            if let Some(c) = c
-                && self.evidence[c] > -EVIDENCE_CAP
-            {
-                self.set_evidence(c, self.evidence[c] - MISS);
-            }
-            let t = tx.min(ty);
-            if t > length {
-                break;
-            }
+            // The nearer boundary is crossed next (on a tie, the one across y), unless
+            // it lies beyond the ray.
             if tx < ty {
+                if tx > length {
+                    break;
+                }
                 ix += step.0;
                 tx += dtx;
             } else {
+                if ty > length {
+                    break;
+                }
                 iy += step.1;
                 ty += dty;
             }
