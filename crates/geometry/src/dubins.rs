@@ -399,12 +399,7 @@ impl DubinsPath {
     /// # Ok::<(), geometry::GeometryError>(())
     /// ```
     pub fn shortest(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
-        let ends = Ends::new(start, goal, turn_radius)?;
-        // Matched rather than chained through Option combinators, which copy the path.
-        match fast_shortest(&ends, goal, true) {
-            Some(path) => Ok(path),
-            None => exact(&ends, goal).ok_or(GeometryError::NotRepresentable),
-        }
+        shortest_by(start, goal, turn_radius, true)
     }
 
     /// [`DubinsPath::shortest`] without the classification of long queries: every
@@ -414,11 +409,7 @@ impl DubinsPath {
     /// As [`DubinsPath::shortest`].
     #[doc(hidden)]
     pub fn shortest_of_all_six(start: Pose, goal: Pose, turn_radius: f64) -> Result<DubinsPath, GeometryError> {
-        let ends = Ends::new(start, goal, turn_radius)?;
-        match fast_shortest(&ends, goal, false) {
-            Some(path) => Ok(path),
-            None => exact(&ends, goal).ok_or(GeometryError::NotRepresentable),
-        }
+        shortest_by(start, goal, turn_radius, false)
     }
 
     /// Whether `DubinsPath::shortest` decides this query by its class, building only
@@ -565,6 +556,18 @@ impl DubinsPath {
     /// This path as a general [`Path`] (zero-length pieces dropped).
     pub fn to_path(&self) -> Path {
         Path::new(self.start.heading, self.segments)
+    }
+}
+
+/// [`DubinsPath::shortest`], with (`by_class`) or without the classification of
+/// long queries; the double-double solver decides where `f64` cannot.
+#[inline(always)]
+fn shortest_by(start: Pose, goal: Pose, turn_radius: f64, by_class: bool) -> Result<DubinsPath, GeometryError> {
+    let ends = Ends::new(start, goal, turn_radius)?;
+    // Matched rather than chained through Option combinators, which copy the path.
+    match fast_shortest(&ends, goal, by_class) {
+        Some(path) => Ok(path),
+        None => exact(&ends, goal).ok_or(GeometryError::NotRepresentable),
     }
 }
 
