@@ -23,7 +23,7 @@ RUNNER = "cargo run --release -p runner --"
 # A command containing the key is not run, for the reason given.
 SKIP = {
     "cargo test --workspace": "the test command: CI runs it first",
-    "runner -- check": "CI runs `runner check` on its own (3 minutes)",
+    "runner -- check": "CI runs `runner check --seeds 20` on its own (minutes)",
     "experiments/compare.toml": "2.5 minutes; `runner check` re-runs it",
     "experiments/forest.toml": "a minute; `runner check` re-runs it",
     "submit.sh": "needs Slurm: scripts/slurm/test-local.sh runs it on a local cluster",

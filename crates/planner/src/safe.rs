@@ -16,7 +16,10 @@
 //! exact ranges and a static world, and a safe commitment from the first tick: a
 //! launch disc that holds a loiter circle, or a first view that does.
 
-use geometry::{Arc, DVec2, DubinsPath, Path, Pose, Segment, Turn, direction};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use geometry::{Arc, DVec2, DirectedCircle, DubinsPath, Path, Pose, Segment, Turn, direction};
 use sensor::{SensorConfig, VisibleRegion};
 
 use crate::describe::{self, Description, FIELD_OF_VIEW, Key, Kind, Needs, Problem, RAYS};
@@ -55,6 +58,18 @@ pub(crate) const SAFE: Description = Description {
     ],
     needs: Needs { senses: true, knows_map: false, range_rates: false, moving: true },
 };
+
+/// The eight neighbours of a cell and the distance to each, in cells.
+const KING_STEPS: [(i64, i64, f64); 8] = [
+    (1, 0, 1.0),
+    (-1, 0, 1.0),
+    (0, 1, 1.0),
+    (0, -1, 1.0),
+    (1, 1, std::f64::consts::SQRT_2),
+    (1, -1, std::f64::consts::SQRT_2),
+    (-1, 1, std::f64::consts::SQRT_2),
+    (-1, -1, std::f64::consts::SQRT_2),
+];
 
 /// Wedges of the visible region per radian of field of view (one a degree).
 const WEDGES_PER_RADIAN: f64 = 180.0 / std::f64::consts::PI;
@@ -139,6 +154,8 @@ pub struct KnownFree {
     free: Vec<bool>,
     not_free_near: Vec<u16>,
     stamp: Vec<(i32, i32)>,
+    /// The wedges' boundary directions of the region being marked (a reused buffer).
+    bounds: Vec<DVec2>,
 }
 
 impl KnownFree {
@@ -158,6 +175,7 @@ impl KnownFree {
             free: vec![false; nx * ny],
             not_free_near: vec![count; nx * ny],
             stamp,
+            bounds: Vec::new(),
         }
     }
 
@@ -228,7 +246,15 @@ impl KnownFree {
     /// bearings; a cell holding the apex is left out).
     pub fn mark_region(&mut self, region: &VisibleRegion) {
         let far = region.radii.iter().copied().fold(0.0, f64::max);
-        let (xs, ys) = self.window(region.apex - DVec2::splat(far), region.apex + DVec2::splat(far));
+        let (lo, hi) = sector_box(region, far);
+        let (xs, ys) = self.window(lo, hi);
+        // Cheap rejections before the wedge's angle: a centre at least `far` away, or
+        // clearly outside the field of view (by more than rounding), is in no wedge
+        // nearer than its free distance.
+        let half = region.field_of_view / 2.0 + 1e-6;
+        let (axis, cos_half) = (direction(region.heading), half.cos());
+        let narrow = half < std::f64::consts::PI;
+        let wedges = Wedges::new(region, std::mem::take(&mut self.bounds));
         for iy in ys {
             for ix in xs.clone() {
                 if self.free[iy * self.nx + ix] {
@@ -236,26 +262,91 @@ impl KnownFree {
                 }
                 let corners = self.cell_corners(ix, iy);
                 let centre = 0.5 * (corners[0] + corners[2]);
+                let v = centre - region.apex;
+                let d2 = v.length_squared();
+                if d2 >= far * far || (narrow && v.dot(axis) < cos_half * d2.sqrt()) {
+                    continue;
+                }
                 // Quick rejection: the centre's wedge is among those the cell spans, and
                 // the cell's farthest corner is at least as far as its centre.
-                let Some((k, d)) = region.wedge_of(centre) else { continue };
+                let Some((k, d)) = wedges.locate(centre) else { continue };
                 if d >= region.radii[k] {
                     continue;
                 }
-                if covered(region, &corners) {
+                if covered(&wedges, &corners) {
                     self.mark(ix, iy);
                 }
             }
         }
+        self.bounds = wedges.bounds;
     }
 }
 
+/// Which wedge of a region a point is in. For a field of view below π the boundary
+/// directions lie in one half-plane, so the wedge is found by the signs of cross
+/// products, by bisection (no `atan2`); wider fields ask the region itself.
+struct Wedges<'a> {
+    region: &'a VisibleRegion,
+    /// The wedges' boundary directions, in order (empty: ask the region).
+    bounds: Vec<DVec2>,
+}
+
+impl<'a> Wedges<'a> {
+    fn new(region: &'a VisibleRegion, mut bounds: Vec<DVec2>) -> Wedges<'a> {
+        bounds.clear();
+        if region.field_of_view < std::f64::consts::PI && !region.radii.is_empty() {
+            bounds.extend((0..=region.radii.len()).map(|i| region.boundary(i)));
+        }
+        Wedges { region, bounds }
+    }
+
+    /// The wedge holding `p` (closed on both sides) and its distance from the apex.
+    fn locate(&self, p: DVec2) -> Option<(usize, f64)> {
+        let Some((last, inner)) = self.bounds.split_last() else { return self.region.wedge_of(p) };
+        let v = p - self.region.apex;
+        let d = v.length();
+        if d == 0.0 || inner[0].perp_dot(v) < 0.0 || v.perp_dot(*last) < 0.0 {
+            return None;
+        }
+        // The boundaries clockwise of `v` are a prefix, the first among them.
+        let k = inner.partition_point(|b| b.perp_dot(v) >= 0.0);
+        Some((k.saturating_sub(1), d))
+    }
+}
+
+/// A box holding the region's sector of radius `far`: the apex, the field of view's
+/// two edges at `far`, and the circle's extreme points the field of view holds.
+fn sector_box(region: &VisibleRegion, far: f64) -> (DVec2, DVec2) {
+    let a = region.apex;
+    if region.field_of_view >= std::f64::consts::PI {
+        return (a - DVec2::splat(far), a + DVec2::splat(far));
+    }
+    let half = region.field_of_view / 2.0;
+    let (mut lo, mut hi) = (a, a);
+    let mut take = |p: DVec2| {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    };
+    take(a + far * direction(region.heading - half));
+    take(a + far * direction(region.heading + half));
+    for k in 0..4 {
+        let angle = std::f64::consts::FRAC_PI_2 * f64::from(k);
+        if geometry::wrap_pi(angle - region.heading).abs() <= half {
+            take(a + far * direction(angle));
+        }
+    }
+    // Rounding of the edges' points must not cut a cell the sector holds.
+    let pad = DVec2::splat(1e-9 * (1.0 + far));
+    (lo - pad, hi + pad)
+}
+
 /// Whether the convex cell with these corners lies inside the region.
-fn covered(region: &VisibleRegion, corners: &[DVec2; 4]) -> bool {
+fn covered(wedges: &Wedges<'_>, corners: &[DVec2; 4]) -> bool {
+    let region = wedges.region;
     let mut span: Option<(usize, usize)> = None;
     let mut farthest: f64 = 0.0;
     for c in corners {
-        let Some((k, d)) = region.wedge_of(*c) else { return false };
+        let Some((k, d)) = wedges.locate(*c) else { return false };
         farthest = farthest.max(d);
         span = Some(span.map_or((k, k), |(a, b)| (a.min(k), b.max(k))));
     }
@@ -327,12 +418,27 @@ pub struct SafePlanner {
     committed: Option<Commitment>,
     /// Whether it is circling its loiter (a full-rate turn held).
     circling: bool,
+    /// When it began circling (or last tried to leave by exploring).
+    circling_since: f64,
+    /// Ticks to wait after a search that found nothing, and the tick it waits for.
+    search_wait: u32,
+    search_after: u32,
+    /// Centres of loiters it circled a full turn at with nothing accepted: a static
+    /// world shows nothing new from there, so no loiter is taken within a turning
+    /// radius of one again (it goes to look from elsewhere, [`SafePlanner::explore`]).
+    tabu: Vec<DVec2>,
+    /// The optimistic grid distance to the goal of every cell (reused buffers).
+    field: Vec<f64>,
+    heap: BinaryHeap<Reverse<(u64, usize)>>,
     ticks: u32,
     counters: Counters,
     /// Ticks it flew with no safe commitment (outside the guarantee).
     pub unsafe_ticks: u32,
     /// The deliberately broken variant of the tests: every loiter accepted unchecked.
     unchecked_loiter: bool,
+    /// Whether it leaves a loiter circled in vain (off only in a test that shows what
+    /// exploring gains).
+    exploring: bool,
 }
 
 impl SafePlanner {
@@ -354,10 +460,17 @@ impl SafePlanner {
             region: VisibleRegion::default(),
             committed: None,
             circling: false,
+            circling_since: 0.0,
+            search_wait: 0,
+            search_after: 0,
+            tabu: Vec::new(),
+            field: Vec::new(),
+            heap: BinaryHeap::new(),
             ticks: 0,
             counters: Counters::default(),
             unsafe_ticks: 0,
             unchecked_loiter: false,
+            exploring: true,
         }
     }
 
@@ -372,6 +485,14 @@ impl SafePlanner {
     #[doc(hidden)]
     pub fn with_unchecked_loiters(mut self) -> SafePlanner {
         self.unchecked_loiter = true;
+        self
+    }
+
+    /// The variant that never leaves a loiter to look from elsewhere (for the test
+    /// that shows what exploring gains).
+    #[doc(hidden)]
+    pub fn without_exploring(mut self) -> SafePlanner {
+        self.exploring = false;
         self
     }
 
@@ -397,8 +518,139 @@ impl SafePlanner {
             turn,
             std::f64::consts::TAU,
         ));
-        let n = (arc.length() / self.step()).ceil() as usize;
-        (0..=n).all(|i| known.safe(arc.point_at(arc.length() * i as f64 / n as f64)))
+        !self.tabu_near(DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center)
+            && self.segment_safe(known, &arc)
+    }
+
+    /// Whether every point of `segment`, sampled at the step, is safe.
+    fn segment_safe(&self, known: &KnownFree, segment: &Segment) -> bool {
+        let n = (segment.length() / self.step()).ceil().max(1.0) as usize;
+        (0..=n).all(|i| known.safe(segment.point_at(segment.length() * i as f64 / n as f64)))
+    }
+
+    /// Whether a loiter about `centre` was already circled in vain.
+    fn tabu_near(&self, centre: DVec2) -> bool {
+        self.tabu.iter().any(|t| t.distance_squared(centre) < self.turn_radius * self.turn_radius)
+    }
+
+    /// The centre of the committed loiter, if any.
+    fn loiter_centre(&self) -> Option<DVec2> {
+        let c = self.committed.as_ref()?;
+        let (at, turn) = c.loiter?;
+        let pose = c.path.pose_at(at)?;
+        Some(DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center)
+    }
+
+    /// The optimistic grid distance to the goal of every known-free cell (8-connected
+    /// over the cells the search's grid does not block; unknown space counts free).
+    fn fill_field(&mut self) {
+        let (Some(known), Some(grid)) = (self.known.as_ref(), self.grid.as_ref()) else { return };
+        let (nx, ny, h) = (known.nx, known.ny, known.resolution);
+        self.field.clear();
+        self.field.resize(nx * ny, f64::INFINITY);
+        self.heap.clear();
+        let Some((gx, gy)) = known.index(self.goal.position) else { return };
+        let centre = |c: usize| known.origin + h * DVec2::new((c % nx) as f64 + 0.5, (c / nx) as f64 + 0.5);
+        let goal = gy * nx + gx;
+        self.field[goal] = 0.0;
+        self.heap.push(Reverse((0, goal)));
+        // Costs in micrometres as integers, so that the heap is totally ordered.
+        const SCALE: f64 = 1e6;
+        while let Some(Reverse((d, c))) = self.heap.pop() {
+            let d = d as f64 / SCALE;
+            if d > self.field[c] {
+                continue;
+            }
+            let (x, y) = ((c % nx) as i64, (c / nx) as i64);
+            for (dx, dy, w) in KING_STEPS {
+                let (x2, y2) = (x + dx, y + dy);
+                if x2 < 0 || y2 < 0 || x2 as usize >= nx || y2 as usize >= ny {
+                    continue;
+                }
+                let k = y2 as usize * nx + x2 as usize;
+                let next = d + w * h;
+                if next < self.field[k] && !grid.blocked(centre(k)) {
+                    self.field[k] = next;
+                    self.heap.push(Reverse(((next * SCALE) as u64, k)));
+                }
+            }
+        }
+    }
+
+    /// Leaves a loiter that shows nothing new: the loiter circle in known-free space,
+    /// away from every loiter circled in vain, nearest the goal by the optimistic grid
+    /// distance, that a safe Dubins path reaches from one of eight exits of the
+    /// current circle (the shortest such path). The commitment is the arc to the
+    /// exit, the Dubins path and the full new loiter, every piece checked safe.
+    fn explore(&mut self, pose: Pose, turn: Turn, time: f64) -> Option<Commitment> {
+        self.fill_field();
+        let known = self.known.as_ref()?;
+        let (r, h) = (self.turn_radius, known.resolution);
+        let stride = ((r / 4.0 / h).round() as usize).max(1);
+        let around = (std::f64::consts::TAU * r / self.step()).ceil() as usize;
+        let mut candidates: Vec<(f64, DVec2)> = Vec::new();
+        for iy in (0..known.ny).step_by(stride) {
+            for ix in (0..known.nx).step_by(stride) {
+                let d = self.field[iy * known.nx + ix];
+                let c = known.origin + h * DVec2::new(ix as f64 + 0.5, iy as f64 + 0.5);
+                if !d.is_finite() || !known.safe(c + DVec2::new(r, 0.0)) || self.tabu_near(c) {
+                    continue;
+                }
+                let on_circle = |i: usize| c + r * direction(std::f64::consts::TAU * i as f64 / around as f64);
+                if (0..around).all(|i| known.safe(on_circle(i))) {
+                    candidates.push((d, c));
+                }
+            }
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        const EXITS: usize = 8;
+        const ENTRIES: usize = 8;
+        for &(_, c) in &candidates {
+            let mut best: Option<(f64, Path)> = None;
+            for k in 0..EXITS {
+                let sweep = std::f64::consts::TAU * k as f64 / EXITS as f64;
+                let lead = Segment::Arc(Arc::from_pose(pose.position, direction(pose.heading), r, turn, sweep));
+                let exit = Pose::from_position(lead.end(), pose.heading + lead.heading_change());
+                for new_turn in [Turn::Left, Turn::Right] {
+                    let circle = DirectedCircle { center: c, radius: r, turn: new_turn };
+                    for e in 0..ENTRIES {
+                        let d = direction(std::f64::consts::TAU * e as f64 / ENTRIES as f64);
+                        let entry = Pose::from_position(circle.point_with_direction(d), d.y.atan2(d.x));
+                        let Ok(dubins) = DubinsPath::shortest(exit, entry, r) else { continue };
+                        let length = lead.length() + dubins.length();
+                        if best.as_ref().is_some_and(|(l, _)| *l <= length) {
+                            continue;
+                        }
+                        let link = dubins.to_path();
+                        if !link.pieces(0.0, link.length()).all(|(s, _)| self.segment_safe(known, &s)) {
+                            continue;
+                        }
+                        let circle_arc =
+                            Segment::Arc(Arc::from_pose(entry.position, d, r, new_turn, std::f64::consts::TAU));
+                        if !self.segment_safe(known, &circle_arc) {
+                            continue;
+                        }
+                        let mut segments = vec![];
+                        if sweep > 0.0 {
+                            segments.push(lead);
+                        }
+                        segments.extend(link.pieces(0.0, link.length()).map(|(s, _)| s));
+                        segments.push(circle_arc);
+                        best = Some((length, Path::new(pose.heading, segments)));
+                    }
+                }
+            }
+            if let Some((length, path)) = best {
+                let turn = match path.pieces(length, path.length()).last() {
+                    Some((Segment::Arc(a), _)) => a.circle.turn,
+                    _ => continue,
+                };
+                // Any proposal with a loiter it may take is better than where it
+                // went only to look.
+                return Some(Commitment { path, t0: time, loiter: Some((length, turn)), score: f64::INFINITY });
+            }
+        }
+        None
     }
 
     /// The commitment `path` (from the current pose) allows: all of it if it reaches
@@ -492,12 +744,31 @@ impl SafePlanner {
         if straight.as_ref().is_some_and(|b| b.loiter.is_none()) {
             return straight;
         }
+        // A search that found nothing is not run again at once: the wait doubles with
+        // every failure (up to eight proposal periods) and ends with a success.
+        if self.ticks < self.search_after {
+            return straight;
+        }
         let grid = self.grid.as_ref()?;
         let config = HybridConfig { node_limit: self.keys.node_limit, ..HybridConfig::default() };
         let slack = self.margin + grid.resolution() * 2.0;
         let searched = self.search.plan(grid, pose, self.goal, self.turn_radius, slack, &config);
+        self.search_wait = match searched {
+            Some(_) => 0,
+            None => (2 * self.search_wait).clamp(self.keys.replan_ticks, 8 * self.keys.replan_ticks),
+        };
+        self.search_after = self.ticks + self.search_wait;
         let known = self.known.as_ref()?;
         searched.and_then(|path| self.evaluate(known, &path, time)).or(straight)
+    }
+
+    /// Commits to `c`.
+    fn commit(&mut self, c: Commitment) -> Decision {
+        self.counters.replans += 1;
+        self.circling = false;
+        let path = c.path.clone();
+        self.committed = Some(c);
+        Decision::Follow(path)
     }
 
     fn update_grid(&mut self, o: &Observation<'_>) {
@@ -582,23 +853,31 @@ impl Planner for SafePlanner {
                     Some(current) => c.loiter.is_none() || c.score < current.score - self.keys.resolution,
                 };
                 if better {
-                    self.counters.replans += 1;
-                    self.circling = false;
-                    let path = c.path.clone();
-                    self.committed = Some(c);
-                    return Decision::Follow(path);
+                    return self.commit(c);
                 }
             } else if self.committed.is_none() {
                 self.counters.infeasible_replans += 1;
             }
         }
-        // Nothing better: fly what is committed; on the loiter, keep circling it.
-        if on_loiter
-            && !self.circling
-            && let Some((_, turn)) = self.committed.as_ref().and_then(|c| c.loiter)
-        {
+        // Nothing better: fly what is committed; on the loiter, keep circling it, and
+        // after a full turn with nothing accepted, go to look from elsewhere.
+        let Some((_, turn)) = self.committed.as_ref().and_then(|c| c.loiter) else { return Decision::Keep };
+        if on_loiter && !self.circling {
             self.circling = true;
+            self.circling_since = o.time;
             return Decision::Turn(turn);
+        }
+        let full_turn = std::f64::consts::TAU * self.turn_radius / self.speed;
+        if self.exploring && due && self.circling && o.time - self.circling_since >= full_turn {
+            if let Some(centre) = self.loiter_centre()
+                && !self.tabu_near(centre)
+            {
+                self.tabu.push(centre);
+            }
+            self.circling_since = o.time;
+            if let Some(c) = self.explore(o.pose, turn, o.time) {
+                return self.commit(c);
+            }
         }
         Decision::Keep
     }

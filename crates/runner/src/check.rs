@@ -117,16 +117,30 @@ impl Table<'_> {
 }
 
 /// Re-runs `experiment` (on the current rayon pool) and compares it with the
-/// committed results in `dir` (`episodes.csv`, `summary.csv`).
+/// committed results in `dir` (`episodes.csv`, `summary.csv`). With `seeds`, only the
+/// first that many scene seeds of every cell are flown (an episode does not depend on
+/// how many others there are) and compared with their committed rows; the summary,
+/// which pools every seed, is then compared only when no seed was left out.
 ///
 /// # Errors
 /// A run or parse error, or a missing committed file.
-pub fn compare(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Moved>> {
+pub fn compare(experiment: &Experiment, dir: &Path, seeds: Option<u64>) -> anyhow::Result<Vec<Moved>> {
     let read = |name: &str| {
         let file = dir.join(name);
         std::fs::read_to_string(&file).with_context(|| format!("cannot read {}", file.display()))
     };
     let (old_episodes, old_summary) = (read("episodes.csv")?, read("summary.csv")?);
+    let range = experiment.file.seeds;
+    let sampled = seeds.filter(|n| *n < range.count).map(|n| {
+        let mut e = experiment.clone();
+        e.file.seeds.count = n;
+        e
+    });
+    let experiment = sampled.as_ref().unwrap_or(experiment);
+    let old_episodes = match &sampled {
+        Some(e) => kept_seeds(&old_episodes, range.start..range.start + e.file.seeds.count)?,
+        None => old_episodes,
+    };
     let mut episodes = csv::Writer::from_writer(Vec::new());
     let mut timing = csv::Writer::from_writer(Vec::new());
     let mut totals = Totals::new(experiment);
@@ -146,12 +160,32 @@ pub fn compare(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Moved>
         &new_episodes,
         &mut out,
     )?;
-    Table { experiment: name, key: &["cell", "planner"], prefix: "summary:" }.compare(
-        &old_summary,
-        &new_summary,
-        &mut out,
-    )?;
+    if sampled.is_none() {
+        Table { experiment: name, key: &["cell", "planner"], prefix: "summary:" }.compare(
+            &old_summary,
+            &new_summary,
+            &mut out,
+        )?;
+    }
     Ok(out)
+}
+
+/// The rows of an episodes CSV whose scene seed is in `seeds`, header kept.
+fn kept_seeds(csv_text: &str, seeds: std::ops::Range<u64>) -> anyhow::Result<String> {
+    let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
+    let header = reader.headers()?.clone();
+    let column = header.iter().position(|h| h == "seed").context("episodes.csv has no seed column")?;
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(&header)?;
+    for record in reader.records() {
+        let record = record?;
+        let seed: u64 =
+            record.get(column).unwrap_or_default().parse().context("episodes.csv: a seed that is not a number")?;
+        if seeds.contains(&seed) {
+            out.write_record(&record)?;
+        }
+    }
+    Ok(String::from_utf8(out.into_inner().context("csv buffer")?)?)
 }
 
 /// The moved values as an aligned table.

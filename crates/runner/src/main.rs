@@ -87,6 +87,11 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Fly only the first N scene seeds of every cell and compare their rows (the
+        /// summaries, which pool every seed, are then compared only for experiments
+        /// with no more seeds than that). Default: every seed.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        seeds: Option<u64>,
         #[command(flatten)]
         stepping: SteppingArg,
     },
@@ -176,8 +181,8 @@ fn main() -> ExitCode {
         Some(Command::Kinds) => kinds(),
         Some(Command::Plan { scene }) => plan(scene),
         Some(Command::Fly(args)) => fly(args),
-        Some(Command::Check { experiments, results, threads, stepping }) => {
-            check(experiments, results, *threads, stepping.value)
+        Some(Command::Check { experiments, results, threads, seeds, stepping }) => {
+            check(experiments, results, *threads, *seeds, stepping.value)
         }
         Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
         Some(Command::Export(Export::PlannerArena { out, results })) => export_arena(out, results),
@@ -338,6 +343,7 @@ fn check(
     experiments: &Path,
     results: &Path,
     threads: Option<usize>,
+    seeds: Option<u64>,
     stepping: planner::Stepping,
 ) -> Result<(), Failure> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(experiments)
@@ -356,11 +362,14 @@ fn check(
     for file in &files {
         let experiment = Experiment { stepping, ..load(file)? };
         let committed = results.join(&experiment.file.name);
-        let moved = pool.install(|| runner::check::compare(&experiment, &committed)).map_err(run_failed)?;
+        let moved = pool.install(|| runner::check::compare(&experiment, &committed, seeds)).map_err(run_failed)?;
+        let flown = seeds.map_or(experiment.episode_count(), |n| {
+            experiment.episode_count() / experiment.file.seeds.count.max(1) * n.min(experiment.file.seeds.count)
+        });
         eprintln!(
             "check {}: {} episodes, {}",
             experiment.file.name,
-            experiment.episode_count(),
+            flown,
             if moved.is_empty() { "unchanged".to_string() } else { format!("{} differences", moved.len()) }
         );
         all.extend(moved);

@@ -125,14 +125,30 @@ fn wedge_distance(o: &Obstacle, apex: DVec2, (a, b): (DVec2, DVec2), limit: f64)
     (best < limit).then_some(best)
 }
 
+/// Whether the disc may meet the closed wedge `(a, b)` from `apex` (conservatively:
+/// false only when it misses it by more than rounding could hide).
+fn disc_meets_wedge(disc: geometry::Circle, apex: DVec2, (a, b): (DVec2, DVec2)) -> bool {
+    let v = disc.center - apex;
+    if in_wedge(v, a, b) {
+        return true;
+    }
+    let reach = disc.radius * (1.0 + 1e-9) + 1e-9 * (1.0 + v.abs().max_element());
+    let ray_gap = |d: DVec2| if v.dot(d) <= 0.0 { v.length() } else { d.perp_dot(v).abs() };
+    ray_gap(a) <= reach || ray_gap(b) <= reach
+}
+
 impl World {
     /// The free distance from `apex` in the wedge between unit directions `a` and `b`
     /// (`b` counter-clockwise of `a`, less than π apart) at time `t`: the distance to
     /// the nearest obstacle point inside it, or `limit` if none is nearer.
     pub fn wedge_clearance_at(&self, t: f64, apex: DVec2, (a, b): (DVec2, DVec2), limit: f64) -> f64 {
         let mut best = limit;
-        // The obstacles whose box is nearer than the best so far: the BVH's search.
-        if let Some((_, d)) = self.nearest_static(apex, best, |o| wedge_distance(o, apex, (a, b), best)) {
+        // The obstacles whose box is nearer than the best so far: the BVH's search;
+        // those whose enclosing disc misses the wedge have no point in it.
+        let may_meet = |o: &Obstacle| disc_meets_wedge(o.enclosing_circle(), apex, (a, b));
+        if let Some((_, d)) =
+            self.nearest_static(apex, best, |o| may_meet(o).then(|| wedge_distance(o, apex, (a, b), best)).flatten())
+        {
             best = best.min(d);
         }
         for id in self.movers() {

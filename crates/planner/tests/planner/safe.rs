@@ -1,7 +1,8 @@
 //! The `safe` planner's guarantee: in a static world, with the visible region and an
 //! exact sensor, it never collides, and every path it commits is truly free (checked
 //! against the true world at each commitment). The broken variant that accepts its
-//! loiters unchecked must fail the same check.
+//! loiters unchecked must fail the same check. And what leaving a loiter circled in
+//! vain gains: more flights reach the goal than with the variant that never does.
 //!
 //! CI flies `EPISODES` episodes; the full 10,000 are `cargo test --release -p planner
 //! --test planner safe -- --ignored` (their result is in the README).
@@ -48,20 +49,30 @@ fn truly_free(world: &World, path: &geometry::Path, margin: f64) -> bool {
     path.segments().iter().all(|s| world.segment_clearance(s).is_none_or(|(_, c)| c > margin))
 }
 
+/// The planner as built, or one of the variants the tests compare it with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Variant {
+    Safe,
+    /// Deliberately broken: every loiter accepted unchecked.
+    UncheckedLoiters,
+    /// Never leaves a loiter circled in vain.
+    NoExploring,
+}
+
 /// Flies `episodes` random episodes on every core; returns (collisions, commitments
 /// not truly free, successes).
-fn fly(episodes: u64, broken: bool) -> (u64, u64, u64) {
+fn fly(episodes: u64, variant: Variant) -> (u64, u64, u64) {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get() as u64);
     std::thread::scope(|scope| {
         let parts: Vec<_> = (0..threads)
-            .map(|t| scope.spawn(move || fly_seeds((t..episodes).step_by(threads as usize), broken)))
+            .map(|t| scope.spawn(move || fly_seeds((t..episodes).step_by(threads as usize), variant)))
             .collect();
         parts.into_iter().map(|p| p.join().unwrap()).fold((0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2))
     })
 }
 
 /// [`fly`] over some seeds.
-fn fly_seeds(seeds: impl Iterator<Item = u64>, broken: bool) -> (u64, u64, u64) {
+fn fly_seeds(seeds: impl Iterator<Item = u64>, variant: Variant) -> (u64, u64, u64) {
     let (mut collisions, mut unfree, mut successes) = (0, 0, 0);
     for seed in seeds {
         let mut rng = ChaCha8Rng::seed_from_u64(0x5AFE_0000 + seed);
@@ -75,10 +86,11 @@ fn fly_seeds(seeds: impl Iterator<Item = u64>, broken: bool) -> (u64, u64, u64) 
         let vehicle = Vehicle { speed: 2.0, turn_radius: r, body_radius: 0.0 };
         let sensor = SensorConfig { rays: 31, field_of_view: 2.0943951023931953, ..SensorConfig::forward(20.0) };
         let problem = Problem { world: &world, vehicle, sensor, start, goal };
-        let mut planner = SafePlanner::new(keys, &problem);
-        if broken {
-            planner = planner.with_unchecked_loiters();
-        }
+        let planner = match variant {
+            Variant::Safe => SafePlanner::new(keys, &problem),
+            Variant::UncheckedLoiters => SafePlanner::new(keys, &problem).with_unchecked_loiters(),
+            Variant::NoExploring => SafePlanner::new(keys, &problem).without_exploring(),
+        };
         let setup =
             FlightSetup { vehicle, sensor, sensor_rate: 10.0, max_time: Some(120.0), stepping: Stepping::Ticks };
         let mut flight = Flight::with_planner(&world, start, goal, setup, planner).unwrap();
@@ -102,14 +114,18 @@ fn fly_seeds(seeds: impl Iterator<Item = u64>, broken: bool) -> (u64, u64, u64) 
 
 #[test]
 fn never_collides_and_commits_only_free_paths() {
-    let (collisions, unfree, successes) = fly(EPISODES, false);
+    let (collisions, unfree, successes) = fly(EPISODES, Variant::Safe);
+    // What leaving a loiter circled in vain gains, on the same episodes.
+    let (_, _, staying) = fly(EPISODES, Variant::NoExploring);
+    println!("{EPISODES} episodes: {successes} successes ({staying} never leaving a loiter circled in vain)");
     assert_eq!((collisions, unfree), (0, 0), "{successes} successes");
     assert!(successes > EPISODES / 2, "{successes} of {EPISODES}");
+    assert!(successes > staying, "{successes} successes exploring, {staying} staying");
 }
 
 #[test]
 fn the_broken_variant_is_caught() {
-    let (collisions, unfree, _) = fly(60, true);
+    let (collisions, unfree, _) = fly(60, Variant::UncheckedLoiters);
     println!("unchecked loiters, 60 episodes: {collisions} collisions, {unfree} commitments not free");
     assert!(collisions + unfree > 0, "accepting loiters unchecked went unnoticed");
 }
@@ -117,7 +133,7 @@ fn the_broken_variant_is_caught() {
 #[test]
 #[ignore = "10,000 episodes: run by hand (README)"]
 fn ten_thousand_episodes() {
-    let (collisions, unfree, successes) = fly(10_000, false);
+    let (collisions, unfree, successes) = fly(10_000, Variant::Safe);
     println!("10,000 episodes: {collisions} collisions, {unfree} commitments not free, {successes} successes");
     assert_eq!((collisions, unfree), (0, 0));
 }

@@ -134,6 +134,57 @@ fn check_passes_on_fresh_results_and_names_a_moved_episode() {
     assert_eq!((row[0], row[1], row[2], row[4]), ("small", cell.as_str(), seed.as_str(), "replans"), "{table}");
 }
 
+/// `runner check --seeds N` flies only the first N seeds of every cell: a moved value
+/// in one of them is caught, one in a later seed is not looked at, and the summary
+/// (which pools every seed) is not compared.
+#[test]
+fn check_with_seeds_compares_the_first_seeds_only() {
+    let root = tempfile::tempdir().unwrap();
+    let (experiments, results) = (root.path().join("experiments"), root.path().join("results"));
+    std::fs::create_dir_all(&experiments).unwrap();
+    std::fs::copy(data("small.toml"), experiments.join("small.toml")).unwrap();
+    run_into(&results.join("small"), 2);
+    let check = |seeds: &str| {
+        runner()
+            .arg("check")
+            .arg("--experiments")
+            .arg(&experiments)
+            .arg("--results")
+            .arg(&results)
+            .args(["--seeds", seeds])
+            .output()
+            .unwrap()
+    };
+    let csv_path = results.join("small").join("episodes.csv");
+    let committed = std::fs::read_to_string(&csv_path).unwrap();
+    // Adds 7 to the replans of the first row with this seed; returns its cell.
+    let move_seed = |seed: &str| {
+        let mut lines: Vec<String> = committed.lines().map(String::from).collect();
+        let i = lines.iter().position(|l| l.split(',').nth(2) == Some(seed)).unwrap();
+        let mut fields: Vec<String> = lines[i].split(',').map(String::from).collect();
+        fields[13] = (fields[13].parse::<u32>().unwrap() + 7).to_string();
+        lines[i] = fields.join(",");
+        std::fs::write(&csv_path, lines.join("\n") + "\n").unwrap();
+    };
+    let out = check("2");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("small: 16 episodes"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    move_seed("1");
+    let out = check("2");
+    assert_eq!(out.status.code(), Some(1));
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(table.lines().count(), 2, "{table}");
+    assert!(table.lines().nth(1).unwrap().contains("replans"), "{table}");
+    // A moved value in seed 5 is outside the first 2, and caught by the whole check.
+    move_seed("5");
+    assert!(check("2").status.success());
+    assert_eq!(check("12").status.code(), Some(1));
+}
+
 /// A reader that goes away early (`runner fly ... | head -1`) ends the program quietly
 /// with exit 0, as Unix tools do, not with Rust's broken-pipe panic.
 #[test]
