@@ -24,7 +24,7 @@ RUNNER = "cargo run --release -p runner --"
 SKIP = {
     "cargo test --workspace": "the test command: CI runs it first",
     "runner -- check": "CI runs `runner check --seeds 20` on its own (minutes)",
-    "experiments/compare.toml": "2.5 minutes; `runner check` re-runs it",
+    "experiments/compare.toml": "11 minutes; `runner check` re-runs it",
     "experiments/forest.toml": "a minute; `runner check` re-runs it",
     "submit.sh": "needs Slurm: scripts/slurm/test-local.sh runs it on a local cluster",
     "resume.sh": "needs Slurm: scripts/slurm/test-local.sh runs it on a local cluster",
