@@ -308,7 +308,8 @@ impl<'a> Wedges<'a> {
         if d == 0.0 || inner[0].perp_dot(v) < 0.0 || v.perp_dot(*last) < 0.0 {
             return None;
         }
-        // The boundaries clockwise of `v` are a prefix, the first among them.
+        // The boundaries at or clockwise of `v` are a prefix of `inner`; its wedge
+        // starts at the last of them.
         let k = inner.partition_point(|b| b.perp_dot(v) >= 0.0);
         Some((k.saturating_sub(1), d))
     }
@@ -541,8 +542,8 @@ impl SafePlanner {
         Some(DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center)
     }
 
-    /// The optimistic grid distance to the goal of every known-free cell (8-connected
-    /// over the cells the search's grid does not block; unknown space counts free).
+    /// The optimistic grid distance to the goal of every cell (8-connected over the
+    /// cells the search's grid does not block; unknown space counts free).
     fn fill_field(&mut self) {
         let (Some(known), Some(grid)) = (self.known.as_ref(), self.grid.as_ref()) else { return };
         let (nx, ny, h) = (known.nx, known.ny, known.resolution);
@@ -581,7 +582,8 @@ impl SafePlanner {
     /// away from every loiter circled in vain, nearest the goal by the optimistic grid
     /// distance, that a safe Dubins path reaches from one of eight exits of the
     /// current circle (the shortest such path). The commitment is the arc to the
-    /// exit, the Dubins path and the full new loiter, every piece checked safe.
+    /// exit (on the current loiter, checked when committed), the Dubins path and the
+    /// full new loiter (both checked safe).
     fn explore(&mut self, pose: Pose, turn: Turn, time: f64) -> Option<Commitment> {
         self.fill_field();
         let known = self.known.as_ref()?;
@@ -610,6 +612,10 @@ impl SafePlanner {
             for k in 0..EXITS {
                 let sweep = std::f64::consts::TAU * k as f64 / EXITS as f64;
                 let lead = Segment::Arc(Arc::from_pose(pose.position, direction(pose.heading), r, turn, sweep));
+                // The lead is part of the current loiter, checked when it was committed
+                // (every point of it keeps the margin inside known-free space, which
+                // only grows); checking its own samples again would refuse exits
+                // whose samples fall between the committed ones.
                 let exit = Pose::from_position(lead.end(), pose.heading + lead.heading_change());
                 for new_turn in [Turn::Left, Turn::Right] {
                     let circle = DirectedCircle { center: c, radius: r, turn: new_turn };
@@ -884,5 +890,41 @@ impl Planner for SafePlanner {
 
     fn counters(&self) -> Counters {
         self.counters
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The bisection finds the wedge `atan2` does, except within rounding of a
+    /// boundary (where either wedge is right: both are closed).
+    #[test]
+    fn wedges_by_cross_products_match_the_angle() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut compared = 0;
+        for _ in 0..200 {
+            let region = VisibleRegion {
+                apex: DVec2::new(rng.random_range(-50.0..50.0), rng.random_range(-50.0..50.0)),
+                heading: rng.random_range(-7.0..7.0),
+                field_of_view: rng.random_range(0.1..3.1),
+                radii: vec![10.0; rng.random_range(1..200)],
+            };
+            let wedges = Wedges::new(&region, Vec::new());
+            for _ in 0..500 {
+                let p = region.apex + DVec2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0));
+                let (by_angle, by_cross) = (region.wedge_of(p), wedges.locate(p));
+                let v = p - region.apex;
+                let near_boundary = (0..=region.radii.len()).any(|i| {
+                    region.boundary(i).perp_dot(v).abs() < 1e-9 * v.length() && region.boundary(i).dot(v) > 0.0
+                });
+                if !near_boundary {
+                    assert_eq!(by_angle, by_cross, "{region:?} {p}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 90_000, "{compared}");
     }
 }
