@@ -519,8 +519,7 @@ impl SafePlanner {
             turn,
             std::f64::consts::TAU,
         ));
-        !self.tabu_near(DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center)
-            && self.segment_safe(known, &arc)
+        !self.tabu_near(self.centre_of(pose, turn)) && self.segment_safe(known, &arc)
     }
 
     /// Whether every point of `segment`, sampled at the step, is safe.
@@ -534,12 +533,16 @@ impl SafePlanner {
         self.tabu.iter().any(|t| t.distance_squared(centre) < self.turn_radius * self.turn_radius)
     }
 
+    /// The centre of the loiter circle from `pose` turning `turn`.
+    fn centre_of(&self, pose: Pose, turn: Turn) -> DVec2 {
+        DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center
+    }
+
     /// The centre of the committed loiter, if any.
     fn loiter_centre(&self) -> Option<DVec2> {
         let c = self.committed.as_ref()?;
         let (at, turn) = c.loiter?;
-        let pose = c.path.pose_at(at)?;
-        Some(DirectedCircle::through(pose.position, direction(pose.heading), self.turn_radius, turn).center)
+        Some(self.centre_of(c.path.pose_at(at)?, turn))
     }
 
     /// The optimistic grid distance to the goal of every cell (8-connected over the
@@ -605,58 +608,57 @@ impl SafePlanner {
             }
         }
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        const EXITS: usize = 8;
-        const ENTRIES: usize = 8;
         for &(_, c) in &candidates {
-            let mut best: Option<(f64, Path)> = None;
-            for k in 0..EXITS {
-                let sweep = std::f64::consts::TAU * k as f64 / EXITS as f64;
-                let lead = Segment::Arc(Arc::from_pose(pose.position, direction(pose.heading), r, turn, sweep));
-                // The lead is part of the current loiter, checked when it was committed
-                // (every point of it keeps the margin inside known-free space, which
-                // only grows); checking its own samples again would refuse exits
-                // whose samples fall between the committed ones.
-                let exit = Pose::from_position(lead.end(), pose.heading + lead.heading_change());
-                for new_turn in [Turn::Left, Turn::Right] {
-                    let circle = DirectedCircle { center: c, radius: r, turn: new_turn };
-                    for e in 0..ENTRIES {
-                        let d = direction(std::f64::consts::TAU * e as f64 / ENTRIES as f64);
-                        let entry = Pose::from_position(circle.point_with_direction(d), d.y.atan2(d.x));
-                        let Ok(dubins) = DubinsPath::shortest(exit, entry, r) else { continue };
-                        let length = lead.length() + dubins.length();
-                        if best.as_ref().is_some_and(|(l, _)| *l <= length) {
-                            continue;
-                        }
-                        let link = dubins.to_path();
-                        if !link.pieces(0.0, link.length()).all(|(s, _)| self.segment_safe(known, &s)) {
-                            continue;
-                        }
-                        let circle_arc =
-                            Segment::Arc(Arc::from_pose(entry.position, d, r, new_turn, std::f64::consts::TAU));
-                        if !self.segment_safe(known, &circle_arc) {
-                            continue;
-                        }
-                        let mut segments = vec![];
-                        if sweep > 0.0 {
-                            segments.push(lead);
-                        }
-                        segments.extend(link.pieces(0.0, link.length()).map(|(s, _)| s));
-                        segments.push(circle_arc);
-                        best = Some((length, Path::new(pose.heading, segments)));
-                    }
-                }
-            }
-            if let Some((length, path)) = best {
-                let turn = match path.pieces(length, path.length()).last() {
-                    Some((Segment::Arc(a), _)) => a.circle.turn,
-                    _ => continue,
-                };
+            if let Some((length, path, new_turn)) = self.shortest_link(known, pose, turn, c) {
                 // Any proposal with a loiter it may take is better than where it
                 // went only to look.
-                return Some(Commitment { path, t0: time, loiter: Some((length, turn)), score: f64::INFINITY });
+                return Some(Commitment { path, t0: time, loiter: Some((length, new_turn)), score: f64::INFINITY });
             }
         }
         None
+    }
+
+    /// The shortest way from `pose`, circling `turn`, onto the loiter circle about `c`:
+    /// an arc of the current circle to one of eight exits, a Dubins path checked safe
+    /// to one of eight entries of the new circle either way round, and that full
+    /// circle checked safe. The length before the new circle, the path and its turn.
+    fn shortest_link(&self, known: &KnownFree, pose: Pose, turn: Turn, c: DVec2) -> Option<(f64, Path, Turn)> {
+        const EXITS: usize = 8;
+        const ENTRIES: usize = 8;
+        let r = self.turn_radius;
+        let mut best: Option<(f64, Path, Turn)> = None;
+        for k in 0..EXITS {
+            let sweep = std::f64::consts::TAU * k as f64 / EXITS as f64;
+            let lead = Segment::Arc(Arc::from_pose(pose.position, direction(pose.heading), r, turn, sweep));
+            // The lead is part of the current loiter, checked when it was committed
+            // (every point of it keeps the margin inside known-free space, which
+            // only grows); checking its own samples again would refuse exits
+            // whose samples fall between the committed ones.
+            let exit = Pose::from_position(lead.end(), pose.heading + lead.heading_change());
+            for new_turn in [Turn::Left, Turn::Right] {
+                let circle = DirectedCircle { center: c, radius: r, turn: new_turn };
+                for e in 0..ENTRIES {
+                    let d = direction(std::f64::consts::TAU * e as f64 / ENTRIES as f64);
+                    let entry = Pose::from_position(circle.point_with_direction(d), d.y.atan2(d.x));
+                    let Ok(dubins) = DubinsPath::shortest(exit, entry, r) else { continue };
+                    let length = lead.length() + dubins.length();
+                    if best.as_ref().is_some_and(|(l, _, _)| *l <= length) {
+                        continue;
+                    }
+                    let link = dubins.to_path();
+                    let around = Segment::Arc(Arc::from_pose(entry.position, d, r, new_turn, std::f64::consts::TAU));
+                    if !link.pieces(0.0, link.length()).all(|(s, _)| self.segment_safe(known, &s))
+                        || !self.segment_safe(known, &around)
+                    {
+                        continue;
+                    }
+                    let lead = (sweep > 0.0).then_some(lead);
+                    let segments = lead.into_iter().chain(link.pieces(0.0, link.length()).map(|(s, _)| s));
+                    best = Some((length, Path::new(pose.heading, segments.chain([around])), new_turn));
+                }
+            }
+        }
+        best
     }
 
     /// The commitment `path` (from the current pose) allows: all of it if it reaches

@@ -1,8 +1,9 @@
 //! The word chosen by classification (long queries, design §4.5) against the search
-//! over all six words (and `shortest_length` against the path's length), which the cross-check and the 256-bit tests pin: the same path,
-//! bit for bit, on random queries of every scale and on queries placed on the
-//! classification's own boundaries (quadrant edges, the long case's limit, switching
-//! functions at zero, where two words tie).
+//! over all six words (and `shortest_length` against the path's length), which the
+//! cross-check and the 256-bit tests pin: the same path, bit for bit, on random
+//! queries of every scale and on queries placed on the classification's own
+//! boundaries (quadrant edges, the long case's limit, switching functions at zero,
+//! where two words tie).
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 

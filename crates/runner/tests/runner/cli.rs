@@ -104,6 +104,19 @@ fn bad_input_exits_2_naming_the_file() {
     assert!(!dir.path().join("out").join("episodes.csv").exists());
 }
 
+/// `runner check` over these folders, with `extra` arguments.
+fn check_in(experiments: &Path, results: &Path, extra: &[&str]) -> std::process::Output {
+    runner()
+        .arg("check")
+        .arg("--experiments")
+        .arg(experiments)
+        .arg("--results")
+        .arg(results)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn check_passes_on_fresh_results_and_names_a_moved_episode() {
     let root = tempfile::tempdir().unwrap();
@@ -111,9 +124,7 @@ fn check_passes_on_fresh_results_and_names_a_moved_episode() {
     std::fs::create_dir_all(&experiments).unwrap();
     std::fs::copy(data("small.toml"), experiments.join("small.toml")).unwrap();
     run_into(&results.join("small"), 2);
-    let check = || {
-        runner().arg("check").arg("--experiments").arg(&experiments).arg("--results").arg(&results).output().unwrap()
-    };
+    let check = || check_in(&experiments, &results, &[]);
     let out = check();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // Move one episode's replan count in the committed results.
@@ -144,17 +155,7 @@ fn check_with_seeds_compares_the_first_seeds_only() {
     std::fs::create_dir_all(&experiments).unwrap();
     std::fs::copy(data("small.toml"), experiments.join("small.toml")).unwrap();
     run_into(&results.join("small"), 2);
-    let check = |seeds: &str| {
-        runner()
-            .arg("check")
-            .arg("--experiments")
-            .arg(&experiments)
-            .arg("--results")
-            .arg(&results)
-            .args(["--seeds", seeds])
-            .output()
-            .unwrap()
-    };
+    let check = |seeds: &str| check_in(&experiments, &results, &["--seeds", seeds]);
     let csv_path = results.join("small").join("episodes.csv");
     let committed = std::fs::read_to_string(&csv_path).unwrap();
     // Adds 7 to the replans of the first row with this seed; returns its cell.
