@@ -3,7 +3,7 @@
 //! median and 90th percentile of each successful episode's length ratio to the
 //! shortest successful reference flight of the same cell and seed, and the mean
 //! replans (`comparison.csv`, deterministic), the distribution of those ratios per
-//! planner (`comparison_ratio_ecdf.png`); and the planner's compute per plan
+//! planner over all its episodes (`comparison_ratio_ecdf.png`); and the planner's compute per plan
 //! (`comparison_timing.csv`, which differs from run to run).
 
 use std::collections::BTreeMap;
@@ -64,15 +64,20 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     let mut times = csv::Writer::from_writer(Vec::new());
     table.write_record(HEADER)?;
     times.write_record(["cell", "planner", "mean_us_per_plan", "max_replan_us"])?;
-    let mut distributions: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut distributions: Vec<crate::plot::Distribution> = Vec::new();
     for ((cell, p), mut row) in rows {
         let cell_text = cell.map_or("all".to_string(), |c| c.to_string());
         let parameters = cell.map_or(String::new(), |c| {
             experiment.cells[c].set.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";")
         });
         row.ratios.sort_by(f64::total_cmp);
-        if cell.is_none() {
-            distributions.push((names[p].clone(), row.ratios.clone()));
+        if cell.is_none() && row.count > 0 {
+            distributions.push(crate::plot::Distribution {
+                label: names[p].clone(),
+                look: crate::plot::style::planner(&names[p]),
+                values: row.ratios.clone(),
+                episodes: row.count,
+            });
         }
         let mut fields = vec![cell_text.clone(), parameters, names[p].clone(), row.count.to_string()];
         for k in 0..3 {
@@ -89,13 +94,16 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     }
     crate::output::write(&dir.join("comparison.csv"), &table.into_inner().context("comparison buffer")?)?;
     let drawing = crate::plot::TrendDrawing {
-        title: format!("{}: length ratio to the shorter reference, successful episodes", experiment.file.name),
+        title: format!(
+            "{}: length ratio to the shorter reference, over all episodes (a curve levels off at its success rate)",
+            experiment.file.name
+        ),
         x_label: "flown / shorter of the reference lengths".into(),
-        y_label: "fraction of successful episodes at or below".into(),
-        y_max: Some(1.0),
-        legend: None,
+        y_label: "fraction of all episodes: success at or below".into(),
+        note: String::new(),
+        y_bounds: (Some(0.0), Some(1.0)),
     };
-    crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions, 2.0)?;
+    crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions)?;
     crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)
 }
 

@@ -369,6 +369,10 @@ pub enum Metric {
     FittedEstimates,
     /// Fraction of episodes that reached the goal (no column: a plot axis).
     SuccessRate,
+    /// Flown length over the shortest successful reference flight of the same cell
+    /// and seed, successful episodes (no column: a plot axis of an experiment with
+    /// `references`, the ratio its comparison table reports).
+    ReferenceRatio,
 }
 
 /// A metric's texts.
@@ -385,7 +389,7 @@ pub struct MetricInfo {
 }
 
 /// How many metrics there are.
-pub const METRICS: usize = 11;
+pub const METRICS: usize = 12;
 
 impl Metric {
     /// The metric's texts.
@@ -406,8 +410,25 @@ impl Metric {
             }
             Metric::FittedEstimates => ("fitted_estimates", "estimates from a circle fit", "", Over::All),
             Metric::SuccessRate => ("success_rate", "success rate", "", Over::All),
+            Metric::ReferenceRatio => {
+                ("reference_ratio", "flown / shorter reference length, successful episodes", "", Over::Successes)
+            }
         };
         MetricInfo { name, label, unit, over }
+    }
+
+    /// The smallest and largest values it can take (`None`: unbounded): a figure
+    /// clips intervals to them.
+    pub const fn bounds(self) -> (Option<f64>, Option<f64>) {
+        match self {
+            Metric::SuccessRate => (Some(0.0), Some(1.0)),
+            _ => (Some(0.0), None),
+        }
+    }
+
+    /// Whether `episodes.csv` has a column of it.
+    pub const fn is_column(self) -> bool {
+        !matches!(self, Metric::SuccessRate | Metric::ReferenceRatio)
     }
 
     /// The axis label with its unit.
@@ -441,6 +462,7 @@ impl Named for Metric {
         Metric::PathDeviation,
         Metric::FittedEstimates,
         Metric::SuccessRate,
+        Metric::ReferenceRatio,
     ];
 
     fn name(self) -> &'static str {

@@ -51,6 +51,8 @@ pub mod arena;
 pub mod check;
 pub mod comparison;
 pub mod config;
+pub mod figures;
+pub mod html;
 pub mod keys;
 pub mod maps;
 pub mod output;

@@ -29,7 +29,7 @@ macro_rules! out {
     name = "runner",
     version,
     about = "Batch experiments for Dubins-path obstacle avoidance: seeded, parallel, reproducible.",
-    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n  runner experiments/sweep.toml --shard 2/3 --out /tmp/s/shard-2\n  runner merge --out /tmp/s /tmp/s/shard-1 /tmp/s/shard-2 /tmp/s/shard-3\n  runner export planner-arena results/compare --out compare.db\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
+    after_help = "Examples:\n  runner experiments/fig6.toml                 run an experiment into results/fig6/\n  runner experiments/sweep.toml --threads 2 --out /tmp/sweep\n  runner plan experiments/fig8.toml            the known-map path of the scene\n  runner fly experiments/fig6.toml --plot fly.png\n  runner fly experiments/fig8.toml --cell 0 --planner \"dynamic, shape known\" --seed 18 --trace t.csv --gif f.gif\n  runner check                                 re-run experiments/ and compare with results/\n  runner experiments/sweep.toml --resume       finish an interrupted run\n  runner experiments/sweep.toml --shard 2/3 --out /tmp/s/shard-2\n  runner merge --out /tmp/s /tmp/s/shard-1 /tmp/s/shard-2 /tmp/s/shard-3\n  runner export planner-arena results/compare --out compare.db\n  runner report results/compare                one report.html of the folder\n\nExit codes: 0 done, 1 a run failed, 2 bad input.",
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
@@ -111,6 +111,21 @@ enum Command {
         #[arg(required = true, value_name = "SHARD_DIR")]
         shards: Vec<PathBuf>,
     },
+    /// Writes one self-contained report.html into a results folder: its summary and
+    /// comparison tables (sortable), every figure (embedded: no network needed to
+    /// open it) and the command that replays each collision and timeout. With
+    /// --redraw, first draws the folder's figures again from its episodes.csv (no
+    /// episode is flown but the one each paths figure shows).
+    Report {
+        /// The results folder (holding episodes.csv and manifest.json).
+        dir: PathBuf,
+        /// The experiment file (default: the manifest's source under experiments/).
+        #[arg(long)]
+        experiment: Option<PathBuf>,
+        /// Draw the figures (and the comparison's ECDF) again first.
+        #[arg(long)]
+        redraw: bool,
+    },
     /// Exports results folders to another tool's format.
     #[command(subcommand)]
     Export(Export),
@@ -161,6 +176,9 @@ struct FlyArgs {
     /// Seconds of flight between animation frames.
     #[arg(long, default_value_t = 0.25)]
     frame_dt: f64,
+    /// Animation frames a second of playback (with --frame-dt 1, a 10 times speed-up).
+    #[arg(long, default_value_t = 10.0)]
+    fps: f64,
     #[command(flatten)]
     stepping: SteppingArg,
 }
@@ -185,6 +203,7 @@ fn main() -> ExitCode {
             check(experiments, results, *threads, *seeds, stepping.value)
         }
         Some(Command::Merge { out, threads, shards }) => merge(out, *threads, shards),
+        Some(Command::Report { dir, experiment, redraw }) => report(dir, experiment.as_deref(), *redraw),
         Some(Command::Export(Export::PlannerArena { out, results })) => export_arena(out, results),
         None => run(&cli),
     };
@@ -321,6 +340,9 @@ fn fly(args: &FlyArgs) -> Result<(), Failure> {
     if !(args.frame_dt.is_finite() && args.frame_dt > 0.0) {
         return Err(bad_input(anyhow::anyhow!("--frame-dt must be positive, got {}", args.frame_dt)));
     }
+    if !(args.fps.is_finite() && (0.1..=50.0).contains(&args.fps)) {
+        return Err(bad_input(anyhow::anyhow!("--fps must be between 0.1 and 50, got {}", args.fps)));
+    }
     let (id, jittered) = chosen_episode(&experiment, args)?;
     let frame_dt = args.gif.as_ref().map(|_| args.frame_dt);
     let r = replay::replay(&experiment, id, jittered, frame_dt).map_err(bad_input)?;
@@ -334,7 +356,7 @@ fn fly(args: &FlyArgs) -> Result<(), Failure> {
         replay::write_plot(file, &experiment, &r).map_err(run_failed)?;
     }
     if let Some(file) = &args.gif {
-        replay::write_gif(file, &experiment, &r, args.frame_dt).map_err(run_failed)?;
+        replay::write_gif(file, &experiment, &r, args.fps).map_err(run_failed)?;
     }
     Ok(())
 }
@@ -453,6 +475,23 @@ fn run(cli: &Cli) -> Result<(), Failure> {
             done.dir.display()
         ),
     }
+    Ok(())
+}
+
+/// `runner report`: the figures drawn again if asked, then report.html.
+fn report(dir: &Path, experiment: Option<&Path>, redraw: bool) -> Result<(), Failure> {
+    let file = runner::html::experiment_of(dir, experiment).map_err(bad_input)?;
+    let experiment = Experiment::load(&file).map_err(|e| bad_input(anyhow::anyhow!("{e}")))?;
+    if !dir.join("episodes.csv").is_file() {
+        return Err(bad_input(anyhow::anyhow!("{}: no episodes.csv (is it a results folder?)", dir.display())));
+    }
+    if redraw {
+        runner::comparison::write(&experiment, dir).map_err(run_failed)?;
+        let figures = runner::figures::draw(&experiment, dir).map_err(run_failed)?;
+        eprintln!("{}: drew {}", dir.display(), figures.iter().map(|f| f.file.as_str()).collect::<Vec<_>>().join(", "));
+    }
+    let written = runner::html::write(&experiment, &file, dir).map_err(run_failed)?;
+    eprintln!("wrote {}", written.display());
     Ok(())
 }
 

@@ -98,7 +98,8 @@ pub struct EpisodeRecord {
 }
 
 impl EpisodeRecord {
-    /// The value of a metric (NaN for the success rate, which is not per episode).
+    /// The value of a metric (NaN for the success rate, which is not per episode, and
+    /// the reference ratio, which needs the other planners' rows).
     pub fn metric(&self, m: Metric) -> f64 {
         match m {
             Metric::FlownLength => self.flown_length.0,
@@ -111,7 +112,7 @@ impl EpisodeRecord {
             Metric::FlightTime => self.flight_time.0,
             Metric::PathDeviation => self.path_deviation.0,
             Metric::FittedEstimates => f64::from(self.fitted_estimates),
-            Metric::SuccessRate => f64::NAN,
+            Metric::SuccessRate | Metric::ReferenceRatio => f64::NAN,
         }
     }
 
@@ -206,7 +207,7 @@ mod tests {
         let spec = "experiment,cell,seed,planner,turn_radius,safe_distance,sensor_range,r1,growth,outcome,flown_length,known_length,length_ratio,replans,infeasible_replans,detections,min_clearance,flight_time";
         let columns = EpisodeRecord::columns().join(",");
         assert!(columns.starts_with(spec), "{columns}");
-        for m in Metric::ALL.iter().filter(|m| **m != Metric::SuccessRate) {
+        for m in Metric::ALL.iter().filter(|m| m.is_column()) {
             assert!(EpisodeRecord::columns().iter().any(|c| c == m.name()), "{m} is not a column");
         }
         assert_eq!(TimingRecord::columns().join(","), "cell,planner,seed,compute_us,max_replan_us");

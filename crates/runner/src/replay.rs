@@ -33,6 +33,9 @@ pub struct Replay {
     pub detections: Vec<(f64, DVec2)>,
     /// The animation's frames (empty unless asked for).
     pub frames: Vec<Frame>,
+    /// Whether it was flown on its jittered scene variant (else on the scene as
+    /// written).
+    pub jittered: bool,
 }
 
 /// Flies `id` of `experiment` on its jittered variant (`jittered`) or on the scene as
@@ -71,7 +74,7 @@ pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: 
     if frame_dt.is_some() {
         frames.push(Frame { time: m.flight_time, pose: episode.log.end, rays: Vec::new() });
     }
-    Ok(Replay { id, world, episode, ticks, detections, frames })
+    Ok(Replay { id, world, episode, ticks, detections, frames, jittered })
 }
 
 /// One row of a trace.
@@ -170,7 +173,8 @@ fn contact(r: &Replay, experiment: &Experiment) -> Option<DVec2> {
 
 fn title(experiment: &Experiment, r: &Replay) -> String {
     let name = &experiment.cells[r.id.cell].planners[r.id.planner].name;
-    format!("{}: cell {}, {name}, seed {}", experiment.file.name, r.id.cell, r.id.seed)
+    let variant = if r.jittered { "its jittered scene variant" } else { "the scene as written" };
+    format!("{}: cell {}, {name}, seed {}, on {variant}", experiment.file.name, r.id.cell, r.id.seed)
 }
 
 /// Draws the episode: flown path over its true obstacles, every estimate (dashed,
@@ -183,7 +187,8 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
     let (start, goal) = experiment.poses(r.id.seed)?;
     let log = &r.episode.log;
     let name = experiment.cells[r.id.cell].planners[r.id.planner].name.clone();
-    let mut f = FlightDrawing::new(name, log.flown_path(start.heading), 0);
+    let look = plot::style::planner(&name);
+    let mut f = FlightDrawing::new(name, log.flown_path(start.heading), look);
     f.note = match log.outcome {
         Outcome::Success => String::new(),
         other => format!(", {other}"),
@@ -201,15 +206,16 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
         goal,
         known: r.episode.reference.as_ref(),
         speed: experiment.cells[r.id.cell].vehicle.speed,
+        band: None,
     };
-    plot::paths(file, &scene, &[f])
+    plot::paths(file, &scene, &[f], false).map(|_| ())
 }
 
-/// Animates the episode into a GIF, a frame every `frame_dt` seconds of flight.
+/// Animates the episode's frames into a GIF played at `fps` frames a second.
 ///
 /// # Errors
 /// A drawing or file error.
-pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f64) -> anyhow::Result<()> {
+pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, fps: f64) -> anyhow::Result<()> {
     let (start, goal) = experiment.poses(r.id.seed)?;
     let log = &r.episode.log;
     let flown = log.flown_path(start.heading);
@@ -220,16 +226,19 @@ pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, frame_dt: f
         goal,
         known: None,
         speed: experiment.cells[r.id.cell].vehicle.speed,
+        band: None,
     };
+    let name = &experiment.cells[r.id.cell].planners[r.id.planner].name;
     let animation = Animation {
         scene,
+        look: plot::style::planner(name),
         flown: &flown,
         speed: experiment.cells[r.id.cell].vehicle.speed,
         detections: &r.detections,
         replans: &log.replans,
         plans: &log.plans,
         frames: &r.frames,
-        frame_ms: (frame_dt * 1000.0).round().clamp(20.0, 10_000.0) as u32,
+        frame_ms: (1000.0 / fps).round().clamp(20.0, 10_000.0) as u32,
     };
     plot::animation(file, &animation)
 }

@@ -1,18 +1,15 @@
-//! Everything written after the episodes: `summary.csv`, `manifest.json` (both
-//! deterministic), `run.json` (what differs from run to run) and the figures.
+//! Everything written after the episodes but the figures: `summary.csv`,
+//! `manifest.json` (both deterministic) and `run.json` (what differs from run to run).
 
 use std::path::Path;
 
 use anyhow::Context;
-use planner::{Named, Outcome};
+use planner::Named;
 
-use crate::config::{Cell, Experiment, PlotSpec, PlotSpecKind};
-use crate::keys::{Metric, SweepKey, SweepValue};
-use crate::plot::{self, FlightDrawing, SceneDrawing, Series, TrendDrawing};
+use crate::config::{Cell, Experiment};
+use crate::keys::Metric;
 use crate::record::Num;
-use crate::scene::world;
-use crate::stats::Running;
-use crate::sweep::{EpisodeId, Totals, episode_rng, known_path};
+use crate::sweep::Totals;
 
 /// The legend of a cell among `cells`: the keys whose values differ between them.
 pub fn cell_label(cell: &Cell, cells: &[&Cell]) -> String {
@@ -202,168 +199,4 @@ pub fn wilson(successes: u64, count: u64) -> (f64, f64, f64) {
     let centre = (p + z * z / (2.0 * n)) / denominator;
     let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denominator;
     (p, (centre - half).max(0.0), (centre + half).min(1.0))
-}
-
-/// Draws every figure of the experiment into `dir`.
-///
-/// # Errors
-/// A scene that cannot be built, a drawing or a file error.
-pub fn figures(experiment: &Experiment, totals: &Totals, dir: &Path) -> anyhow::Result<Vec<String>> {
-    let mut written = Vec::new();
-    for spec in &experiment.plots {
-        let file = dir.join(&spec.file);
-        match spec.kind {
-            PlotSpecKind::Paths { known, estimates } => paths_figure(experiment, spec, known, estimates, &file)?,
-            PlotSpecKind::Trend { x, y, series } => trend_figure(experiment, totals, spec, (x, y, series), &file)?,
-        }
-        written.push(spec.file.clone());
-    }
-    Ok(written)
-}
-
-fn outcome_note(outcome: Outcome) -> &'static str {
-    match outcome {
-        Outcome::Success => "",
-        Outcome::Collision => ", collision",
-        Outcome::Timeout => ", timeout",
-    }
-}
-
-/// The label of a flight on a figure of several cells and planners.
-fn flight_label(planner: &str, cell_text: String, several_planners: bool) -> String {
-    match (cell_text.is_empty(), several_planners) {
-        (true, _) => planner.to_string(),
-        (false, true) => format!("{planner}, {cell_text}"),
-        (false, false) => cell_text,
-    }
-}
-
-fn paths_figure(
-    experiment: &Experiment,
-    spec: &PlotSpec,
-    known: bool,
-    estimates: bool,
-    file: &Path,
-) -> anyhow::Result<()> {
-    let seed = experiment.file.seeds.start;
-    let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
-    // The scene of the figure's first cell (cells may differ in field density).
-    let scene = world(experiment, shown[0], seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (start, goal) = experiment.poses(seed)?;
-    let mut flights = Vec::new();
-    for (colour, &c) in spec.cells.iter().enumerate() {
-        let cell = &experiment.cells[c];
-        for &p in &spec.planners {
-            let episode = EpisodeId { id: 0, cell: c, planner: p, seed };
-            let log = planner::fly(&scene, start, goal, cell.flight(p), &mut episode_rng(experiment, episode))
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-            let cell_text = if shown.len() > 1 { cell_label(cell, &shown) } else { String::new() };
-            let mut drawing = FlightDrawing::new(
-                flight_label(&cell.planners[p].name, cell_text, spec.planners.len() > 1),
-                log.flown_path(start.heading),
-                if shown.len() > 1 { colour } else { p },
-            );
-            drawing.note = outcome_note(log.outcome).to_string();
-            if estimates {
-                drawing.estimates = log.estimates().collect();
-            }
-            flights.push(drawing);
-        }
-    }
-    let reference = if known { shown.first().and_then(|c| known_path(&scene, start, goal, c)) } else { None };
-    let title = if spec.title.is_empty() { experiment.file.name.clone() } else { spec.title.clone() };
-    let drawing =
-        SceneDrawing { title, world: &scene, start, goal, known: reference.as_ref(), speed: shown[0].vehicle.speed };
-    plot::paths(file, &drawing, &flights)
-}
-
-/// Cells with the same x (and series value) pooled: the other swept keys are averaged
-/// over. Returns `(x, count, successes, statistic)` sorted by x.
-fn pooled(
-    experiment: &Experiment,
-    totals: &Totals,
-    spec: &PlotSpec,
-    planner: usize,
-    (x, y): (SweepKey, Metric),
-    series: Option<(SweepKey, SweepValue)>,
-) -> Vec<(f64, u64, u64, Running)> {
-    let mut out: Vec<(f64, u64, u64, Running)> = Vec::new();
-    for &c in &spec.cells {
-        let cell = &experiment.cells[c];
-        if let Some((key, v)) = series
-            && !cell.value(key).is_some_and(|x| x.same(&v))
-        {
-            continue;
-        }
-        let Some(xv) = cell.value(x).and_then(|v| v.number()) else { continue };
-        let g = &totals.groups[c][planner];
-        let metric = g.metric(y).copied().unwrap_or_default();
-        match out.iter_mut().find(|e| e.0.to_bits() == xv.to_bits()) {
-            Some(e) => {
-                e.1 += g.count;
-                e.2 += g.successes;
-                e.3 = e.3.merge(&metric);
-            }
-            None => out.push((xv, g.count, g.successes, metric)),
-        }
-    }
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out
-}
-
-fn trend_figure(
-    experiment: &Experiment,
-    totals: &Totals,
-    spec: &PlotSpec,
-    (x, y, series_key): (SweepKey, Metric, Option<SweepKey>),
-    file: &Path,
-) -> anyhow::Result<()> {
-    let names = experiment.planner_names();
-    // One series per planner and value of the `series` key.
-    let mut values: Vec<Option<SweepValue>> = match series_key {
-        None => vec![None],
-        Some(key) => spec.cells.iter().filter_map(|&c| experiment.cells[c].value(key)).map(Some).collect(),
-    };
-    values.sort_by(|a, b| match (a, b) {
-        (Some(a), Some(b)) => a.total_cmp(b),
-        _ => std::cmp::Ordering::Equal,
-    });
-    values.dedup_by(|a, b| matches!((a, b), (Some(a), Some(b)) if a.same(b)));
-    let mut series = Vec::new();
-    for &p in &spec.planners {
-        for value in &values {
-            let chosen = series_key.zip(*value);
-            let points = pooled(experiment, totals, spec, p, (x, y), chosen)
-                .into_iter()
-                .map(|(xv, count, successes, metric)| {
-                    if y == Metric::SuccessRate {
-                        let (rate, lo, hi) = wilson(successes, count);
-                        (xv, rate, lo, hi)
-                    } else {
-                        let (m, ci) = (metric.mean(), metric.ci95());
-                        (xv, m, m - ci, m + ci)
-                    }
-                })
-                .collect();
-            let mut label = names[p].clone();
-            if let Some((key, v)) = chosen {
-                label = format!("{label}, {}", key.legend(&v));
-            }
-            series.push(Series { label, points });
-        }
-    }
-    let title = if spec.title.is_empty() {
-        format!("{} against {}", y.info().label, x.info().title)
-    } else {
-        spec.title.clone()
-    };
-    let interval = if y == Metric::SuccessRate { "95% Wilson interval" } else { "mean ± 95% CI" };
-    let drawing = TrendDrawing {
-        title,
-        x_label: x.axis_label(),
-        y_label: format!("{}, {interval}", y.axis_label()),
-        y_max: (y == Metric::SuccessRate).then_some(1.0),
-        legend: spec.legend,
-    };
-    plot::trend(file, &drawing, &series)
 }

@@ -203,7 +203,8 @@ pub fn finish(
     report::manifest(experiment, totals, &dir.join("manifest.json")).map_err(run_failed)?;
     report::run_json(experiment, run, &dir.join("run.json")).map_err(run_failed)?;
     crate::comparison::write(experiment, dir).map_err(run_failed)?;
-    pool.install(|| report::figures(experiment, totals, dir)).map_err(run_failed)
+    let figures = pool.install(|| crate::figures::draw(experiment, dir)).map_err(run_failed)?;
+    Ok(figures.into_iter().map(|f| f.file).collect())
 }
 
 /// The output folder, created and probed for writing.

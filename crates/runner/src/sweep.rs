@@ -216,10 +216,10 @@ impl Group {
         }
     }
 
-    /// The running statistic of a metric (`None` for the success rate).
+    /// The running statistic of a metric (`None` for those without a column).
     pub fn metric(&self, m: Metric) -> Option<&Running> {
         let i = <Metric as planner::Named>::ALL.iter().position(|x| *x == m)?;
-        (m != Metric::SuccessRate).then(|| &self.stats[i])
+        m.is_column().then(|| &self.stats[i])
     }
 
     /// Success rate.

@@ -229,8 +229,6 @@ pub struct PlotSpec {
     pub planners: Vec<usize>,
     /// What it draws.
     pub kind: PlotSpecKind,
-    /// Where a trend's legend goes (`None`: the emptiest corner).
-    pub legend: Option<LegendPlace>,
 }
 
 /// What a figure draws.
@@ -242,6 +240,15 @@ pub enum PlotSpecKind {
         known: bool,
         /// Draw estimate circles.
         estimates: bool,
+        /// A panel per flight.
+        panels: bool,
+        /// Shade the clearance band.
+        band: bool,
+    },
+    /// Outcomes stacked against a swept key, a panel per planner.
+    Outcomes {
+        /// The x axis.
+        x: SweepKey,
     },
     /// A metric against a swept key.
     Trend {

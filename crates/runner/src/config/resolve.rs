@@ -874,12 +874,23 @@ pub(super) fn plot(
         return Err(fail(&at("fix"), "no cell has these values".into()));
     }
     let kind = match p.kind {
-        PlotKind::Paths => PlotSpecKind::Paths { known: p.known, estimates: p.estimates },
-        PlotKind::Trend => {
+        PlotKind::Paths => {
+            PlotSpecKind::Paths { known: p.known, estimates: p.estimates, panels: p.panels, band: p.band }
+        }
+        PlotKind::Trend | PlotKind::Outcomes => {
             let x = p.x.unwrap_or(SweepKey::TurnRadius);
             let swept = |key: SweepKey| shown.iter().any(|&c| cells[c].value(key).is_some());
             if x.info().kind != ValueKind::Number || !swept(x) {
                 return Err(fail(&at("x"), format!("{x} is not a swept number in the cells this figure shows")));
+            }
+            if p.kind == PlotKind::Outcomes {
+                return Ok(PlotSpec {
+                    file: p.file.clone(),
+                    title: p.title.clone(),
+                    cells: shown,
+                    planners,
+                    kind: PlotSpecKind::Outcomes { x },
+                });
             }
             if let Some(s) = p.series.filter(|s| !swept(*s)) {
                 return Err(fail(&at("series"), format!("{s} is not swept in the cells this figure shows")));
@@ -887,5 +898,5 @@ pub(super) fn plot(
             PlotSpecKind::Trend { x, y: p.y.unwrap_or(Metric::FlownLength), series: p.series }
         }
     };
-    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind, legend: p.legend })
+    Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind })
 }

@@ -701,8 +701,8 @@ impl Serialize for SweepFile {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlotFile {
-    /// `paths` (flown paths on the unjittered scene) or `trend` (metric against a
-    /// swept key, mean with 95% CI).
+    /// `paths` (flown paths on the unjittered scene), `trend` (metric against a swept
+    /// key, mean with 95% CI) or `outcomes` (outcomes stacked against a swept key).
     pub kind: PlotKind,
     /// File name inside the output folder.
     pub file: String,
@@ -719,7 +719,16 @@ pub struct PlotFile {
     /// For `paths`: draw estimate circles (dashed).
     #[serde(default = "yes")]
     pub estimates: bool,
-    /// For `trend`: the swept key on the x axis (default `turn_radius`).
+    /// For `paths`: one panel per flight at the same scale (small multiples) instead
+    /// of every flight in one.
+    #[serde(default)]
+    pub panels: bool,
+    /// For `paths`: shade each obstacle's clearance band (the first shown planner's
+    /// `clearance`).
+    #[serde(default)]
+    pub band: bool,
+    /// For `trend` and `outcomes`: the swept key on the x axis (default
+    /// `turn_radius`).
     pub x: Option<SweepKey>,
     /// For `trend`: the metric on the y axis (default `flown_length`).
     pub y: Option<Metric>,
@@ -728,7 +737,8 @@ pub struct PlotFile {
     /// Only cells whose swept keys have these values, e.g. `{ growth = 1.5 }`.
     #[serde(default)]
     pub fix: BTreeMap<SweepKey, f64>,
-    /// For `trend`: where the legend goes (default: the emptiest corner).
+    /// No effect: every legend is drawn in a band below the data, where it can cover
+    /// none of it. Accepted so that older files still read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub legend: Option<LegendPlace>,
 }
@@ -761,4 +771,7 @@ pub enum PlotKind {
     Paths,
     /// Metric against a parameter.
     Trend,
+    /// Each planner's outcomes (success, collision, timeout) stacked against a
+    /// parameter, a panel per planner.
+    Outcomes,
 }

@@ -4,6 +4,7 @@ mod arena;
 mod bad_input;
 mod cli;
 mod docs;
+mod figures;
 mod interrupt;
 mod library;
 mod maps;

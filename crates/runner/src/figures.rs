@@ -1,0 +1,329 @@
+//! An experiment's figures, drawn from its `episodes.csv` (so a results folder can be
+//! drawn again without flying anything, `runner report --redraw`): each planner in
+//! its own look from the style table, each point with the count it stands on.
+
+use std::path::Path;
+
+use anyhow::Context;
+use planner::Outcome;
+
+use crate::config::{Cell, Experiment, PlotSpec, PlotSpecKind};
+use crate::keys::{Metric, SweepKey, SweepValue};
+use crate::plot::{self, FlightDrawing, Geometry, Outcomes, Point, SceneDrawing, Series, TrendDrawing, style};
+use crate::record::EpisodeRecord;
+use crate::report::{cell_label, wilson};
+use crate::scene::world;
+use crate::stats::Running;
+use crate::sweep::{EpisodeId, episode_rng, known_path};
+
+/// A figure written, with where it put its parts.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File name inside the results folder.
+    pub file: String,
+    /// Its layout, legend and colours.
+    pub geometry: Geometry,
+    /// The planner each series or flight is (name, colour), for the test that a name
+    /// has one colour in every figure.
+    pub planners: Vec<(String, plotters::style::RGBColor)>,
+}
+
+/// The rows of `dir/episodes.csv`.
+///
+/// # Errors
+/// A file that cannot be read or a row that does not parse.
+pub fn read_episodes(dir: &Path) -> anyhow::Result<Vec<EpisodeRecord>> {
+    let file = dir.join("episodes.csv");
+    let mut reader = csv::Reader::from_path(&file).with_context(|| format!("cannot read {}", file.display()))?;
+    reader.deserialize().collect::<Result<_, _>>().with_context(|| format!("{} does not parse", file.display()))
+}
+
+/// Each successful episode's flown length over the shortest successful reference
+/// flight of the same cell and seed (NaN for the others, and where no reference
+/// succeeded), in row order.
+pub fn reference_ratios(experiment: &Experiment, records: &[EpisodeRecord]) -> Vec<f64> {
+    let mut best: std::collections::BTreeMap<(usize, u64), f64> = std::collections::BTreeMap::new();
+    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
+    {
+        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
+        *e = e.min(r.flown_length.0);
+    }
+    records
+        .iter()
+        .map(|r| match (r.outcome, best.get(&(r.cell, r.seed))) {
+            (Outcome::Success, Some(b)) => r.flown_length.0 / b,
+            _ => f64::NAN,
+        })
+        .collect()
+}
+
+/// Draws every figure of the experiment into `dir` from its `episodes.csv`.
+///
+/// # Errors
+/// A file that cannot be read, a scene that cannot be built, a drawing or file error.
+pub fn draw(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Figure>> {
+    let records = if experiment.plots.iter().any(|p| !matches!(p.kind, PlotSpecKind::Paths { .. })) {
+        read_episodes(dir)?
+    } else {
+        Vec::new()
+    };
+    let ratios = reference_ratios(experiment, &records);
+    let mut written = Vec::new();
+    for spec in &experiment.plots {
+        let file = dir.join(&spec.file);
+        let (geometry, planners) = match spec.kind {
+            PlotSpecKind::Paths { known, estimates, panels, band } => {
+                paths_figure(experiment, spec, Layers { known, estimates, panels, band }, &file)?
+            }
+            PlotSpecKind::Trend { x, y, series } => {
+                trend_figure(experiment, &records, &ratios, spec, (x, y, series), &file)?
+            }
+            PlotSpecKind::Outcomes { x } => outcomes_figure(experiment, &records, spec, x, &file)?,
+        };
+        written.push(Figure { file: spec.file.clone(), geometry, planners });
+    }
+    Ok(written)
+}
+
+fn outcome_note(outcome: Outcome) -> &'static str {
+    match outcome {
+        Outcome::Success => "",
+        Outcome::Collision => ", collision",
+        Outcome::Timeout => ", timeout",
+    }
+}
+
+/// The label of a flight on a figure of several cells and planners.
+fn flight_label(planner: &str, cell_text: String, several_planners: bool) -> String {
+    match (cell_text.is_empty(), several_planners) {
+        (true, _) => planner.to_string(),
+        (false, true) => format!("{planner}, {cell_text}"),
+        (false, false) => cell_text,
+    }
+}
+
+/// What a paths figure draws besides the flights.
+struct Layers {
+    known: bool,
+    estimates: bool,
+    panels: bool,
+    band: bool,
+}
+
+type Drawn = (Geometry, Vec<(String, plotters::style::RGBColor)>);
+
+fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: &Path) -> anyhow::Result<Drawn> {
+    let seed = experiment.file.seeds.start;
+    let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
+    // The scene of the figure's first cell (cells may differ in field density).
+    let scene = world(experiment, shown[0], seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (start, goal) = experiment.poses(seed)?;
+    let mut flights = Vec::new();
+    let mut planners = Vec::new();
+    // Several cells of one planner: an ordered setting, on the sequential scale.
+    let by_setting = shown.len() > 1 && spec.planners.len() == 1;
+    for (k, &c) in spec.cells.iter().enumerate() {
+        let cell = &experiment.cells[c];
+        for &p in &spec.planners {
+            let episode = EpisodeId { id: 0, cell: c, planner: p, seed };
+            let log = planner::fly(&scene, start, goal, cell.flight(p), &mut episode_rng(experiment, episode))
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let name = &cell.planners[p].name;
+            let cell_text = if shown.len() > 1 { cell_label(cell, &shown) } else { String::new() };
+            let look = if by_setting {
+                style::ordered(k, shown.len())
+            } else if shown.len() > 1 {
+                plot::style::Look { dash: style::dash(k), ..style::planner(name) }
+            } else {
+                style::planner(name)
+            };
+            if !by_setting {
+                planners.push((name.clone(), look.colour));
+            }
+            let mut drawing = FlightDrawing::new(
+                flight_label(name, cell_text, spec.planners.len() > 1),
+                log.flown_path(start.heading),
+                look,
+            );
+            drawing.note = outcome_note(log.outcome).to_string();
+            if log.outcome == Outcome::Collision {
+                // The flight stops on the tick it touched: its end is the contact,
+                // within one tick's motion.
+                drawing.collision = Some(log.end.position);
+            }
+            if layers.estimates {
+                drawing.estimates = log.estimates().collect();
+            }
+            flights.push(drawing);
+        }
+    }
+    let reference = if layers.known { shown.first().and_then(|c| known_path(&scene, start, goal, c)) } else { None };
+    let band = if layers.band {
+        spec.planners.first().and_then(|&p| shown[0].planners[p].number("clearance")).filter(|c| *c > 0.0)
+    } else {
+        None
+    };
+    let title = if spec.title.is_empty() { experiment.file.name.clone() } else { spec.title.clone() };
+    let drawing = SceneDrawing {
+        title,
+        world: &scene,
+        start,
+        goal,
+        known: reference.as_ref(),
+        speed: shown[0].vehicle.speed,
+        band,
+    };
+    Ok((plot::paths(file, &drawing, &flights, layers.panels)?, planners))
+}
+
+/// The series values a figure splits by, sorted and distinct.
+fn series_values(experiment: &Experiment, spec: &PlotSpec, key: Option<SweepKey>) -> Vec<Option<SweepValue>> {
+    let mut values: Vec<Option<SweepValue>> = match key {
+        None => vec![None],
+        Some(key) => spec.cells.iter().filter_map(|&c| experiment.cells[c].value(key)).map(Some).collect(),
+    };
+    values.sort_by(|a, b| match (a, b) {
+        (Some(a), Some(b)) => a.total_cmp(b),
+        _ => std::cmp::Ordering::Equal,
+    });
+    values.dedup_by(|a, b| matches!((a, b), (Some(a), Some(b)) if a.same(b)));
+    values
+}
+
+/// The figure's cells grouped by their x value (and the series value): the other swept
+/// keys are pooled. `(x, cells)` sorted by x.
+fn by_x(
+    experiment: &Experiment,
+    spec: &PlotSpec,
+    x: SweepKey,
+    series: Option<(SweepKey, SweepValue)>,
+) -> Vec<(f64, Vec<usize>)> {
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    for &c in &spec.cells {
+        let cell = &experiment.cells[c];
+        if let Some((key, v)) = series
+            && !cell.value(key).is_some_and(|x| x.same(&v))
+        {
+            continue;
+        }
+        let Some(xv) = cell.value(x).and_then(|v| v.number()) else { continue };
+        match out.iter_mut().find(|e| e.0.to_bits() == xv.to_bits()) {
+            Some(e) => e.1.push(c),
+            None => out.push((xv, vec![c])),
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+fn trend_figure(
+    experiment: &Experiment,
+    records: &[EpisodeRecord],
+    ratios: &[f64],
+    spec: &PlotSpec,
+    (x, y, series_key): (SweepKey, Metric, Option<SweepKey>),
+    file: &Path,
+) -> anyhow::Result<Drawn> {
+    let names = experiment.planner_names();
+    let values = series_values(experiment, spec, series_key);
+    let one_planner = spec.planners.len() == 1;
+    let mut series = Vec::new();
+    let mut planners = Vec::new();
+    for &p in &spec.planners {
+        for (k, value) in values.iter().enumerate() {
+            let chosen = series_key.zip(*value);
+            let points = by_x(experiment, spec, x, chosen)
+                .into_iter()
+                .map(|(xv, cells)| {
+                    let rows =
+                        || records.iter().zip(ratios).filter(|(r, _)| cells.contains(&r.cell) && r.planner == names[p]);
+                    let count = rows().count() as u64;
+                    if y == Metric::SuccessRate {
+                        let successes = rows().filter(|(r, _)| r.outcome == Outcome::Success).count() as u64;
+                        let (rate, lo, hi) = wilson(successes, count);
+                        return Point { x: xv, value: rate, lo, hi, n: count };
+                    }
+                    let mut stat = Running::default();
+                    for (r, ratio) in rows() {
+                        if y.info().over == crate::keys::Over::Successes && r.outcome != Outcome::Success {
+                            continue;
+                        }
+                        stat.push(if y == Metric::ReferenceRatio { *ratio } else { r.metric(y) });
+                    }
+                    let (m, ci) = (stat.mean(), stat.ci95());
+                    Point { x: xv, value: m, lo: m - ci, hi: m + ci, n: stat.count() }
+                })
+                .collect();
+            let mut label = names[p].clone();
+            let look = match (chosen, one_planner) {
+                (None, _) => style::planner(&names[p]),
+                (Some(_), true) => style::ordered(k, values.len()),
+                (Some(_), false) => style::Look { dash: style::dash(k), ..style::planner(&names[p]) },
+            };
+            if let Some((key, v)) = chosen {
+                label = format!("{label}, {}", key.legend(&v));
+            }
+            if chosen.is_none() || !one_planner {
+                planners.push((names[p].clone(), look.colour));
+            }
+            series.push(Series { label, look, points });
+        }
+    }
+    let title = if spec.title.is_empty() {
+        format!("{} against {}", y.info().label, x.info().title)
+    } else {
+        spec.title.clone()
+    };
+    let over = if y.info().over == crate::keys::Over::Successes { "successful episodes" } else { "every episode" };
+    let note = if y == Metric::SuccessRate {
+        "bars: 95% Wilson interval".to_string()
+    } else {
+        format!("mean over {over}, bars: 95% CI (clipped at {})", y.bounds().0.unwrap_or(f64::NEG_INFINITY))
+    };
+    let drawing = TrendDrawing {
+        title,
+        x_label: x.axis_label(),
+        y_label: y.axis_label().replace(", successful episodes", ""),
+        note,
+        y_bounds: y.bounds(),
+    };
+    Ok((plot::trend(file, &drawing, &series)?, planners))
+}
+
+fn outcomes_figure(
+    experiment: &Experiment,
+    records: &[EpisodeRecord],
+    spec: &PlotSpec,
+    x: SweepKey,
+    file: &Path,
+) -> anyhow::Result<Drawn> {
+    let names = experiment.planner_names();
+    let groups = by_x(experiment, spec, x, None);
+    let mut panels = Vec::new();
+    for &p in &spec.planners {
+        let bars = groups
+            .iter()
+            .map(|(xv, cells)| {
+                let mut counts = [0u64; 3];
+                for r in records.iter().filter(|r| cells.contains(&r.cell) && r.planner == names[p]) {
+                    counts[match r.outcome {
+                        Outcome::Success => 0,
+                        Outcome::Collision => 1,
+                        Outcome::Timeout => 2,
+                    }] += 1;
+                }
+                Outcomes { x: *xv, counts }
+            })
+            .collect();
+        panels.push((names[p].clone(), bars));
+    }
+    let title = if spec.title.is_empty() { format!("Outcomes against {}", x.info().title) } else { spec.title.clone() };
+    let drawing = TrendDrawing {
+        title,
+        x_label: x.axis_label(),
+        y_label: "fraction of episodes".into(),
+        note: String::new(),
+        y_bounds: (Some(0.0), Some(1.0)),
+    };
+    Ok((plot::outcomes(file, &drawing, &panels)?, Vec::new()))
+}

@@ -1,0 +1,515 @@
+//! Figures of numbers: a metric against a swept setting (a point per measured value,
+//! its interval as a bar, its basis printed where it is small), the distribution of
+//! each planner's length ratio over all its episodes (ECDF), and each planner's
+//! outcomes stacked against a setting.
+
+use std::path::Path as FsPath;
+
+use plotters::prelude::*;
+
+use super::canvas::{self, Area, Entry, Geometry, Px, Sample, stroke};
+use super::style::Look;
+use super::{Chart, err, line, tick};
+
+/// A point drawn on fewer episodes than this is hollow, has no bar and prints its
+/// count: its mean says little.
+pub const MIN_BASIS: u64 = 5;
+
+/// One measured value of a series.
+#[derive(Debug, Clone, Copy)]
+pub struct Point {
+    /// The setting.
+    pub x: f64,
+    /// The value (NaN: nothing to draw, e.g. a mean over no successful episode).
+    pub value: f64,
+    /// The interval's low end (NaN: none).
+    pub lo: f64,
+    /// The interval's high end.
+    pub hi: f64,
+    /// How many episodes the value is over.
+    pub n: u64,
+}
+
+/// One series of a trend plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// How it is drawn.
+    pub look: Look,
+    /// Its points, sorted by x.
+    pub points: Vec<Point>,
+}
+
+/// A number figure's texts and the range its quantity can take.
+#[derive(Debug, Clone)]
+pub struct TrendDrawing {
+    /// Title.
+    pub title: String,
+    /// The x axis label (with unit).
+    pub x_label: String,
+    /// The y axis label (with unit).
+    pub y_label: String,
+    /// What the values and bars are (over which episodes, which interval): a line
+    /// of the legend.
+    pub note: String,
+    /// The smallest and largest values the quantity can take (a rate: 0 and 1; a
+    /// count or a length: 0 and none): intervals are clipped to them and the axis
+    /// pads past them.
+    pub y_bounds: (Option<f64>, Option<f64>),
+}
+
+/// Logical width of a number figure.
+const WIDTH: u32 = 1000;
+/// Logical height of its plotting panel (axes included).
+const PANEL: f64 = 540.0;
+
+/// The chart of a number figure in `area`.
+fn chart<'a, 'b>(
+    area: &Area<'b>,
+    (x, y): ((f64, f64), (f64, f64)),
+    (x_label, y_label): (&str, &str),
+    px: Px,
+) -> anyhow::Result<Chart<'a, 'b>>
+where
+    'b: 'a,
+{
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(px.n(12.0))
+        .margin_right(px.n(28.0))
+        .margin_top(px.n(8.0))
+        .x_label_area_size(px.n(62.0))
+        .y_label_area_size(px.n(86.0))
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style(px.font(canvas::TICKS))
+        .axis_desc_style(px.font(canvas::AXIS))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// The figure's frame: title on top, the panel, the legend below. `body` draws the
+/// panel and returns the marks it drew.
+fn framed(
+    file: &FsPath,
+    title: &str,
+    entries: &[Entry],
+    body: impl FnOnce(&Area<'_>, Px) -> anyhow::Result<(canvas::Rect, Vec<(i32, i32)>)>,
+) -> anyhow::Result<Geometry> {
+    let probe = super::paths::measure(title, entries);
+    let height = (probe.0 + PANEL + probe.1 + 6.0).ceil() as u32;
+    canvas::png(file, (WIDTH, height), |root, px| {
+        let (top, rest) = root.split_vertically(px.n(probe.0));
+        canvas::draw_title(&top, title, px)?;
+        let (panel, below) = rest.split_vertically(px.n(PANEL));
+        let (plot, marks) = body(&panel, px)?;
+        let legend = canvas::draw_legend(&below, entries, px)?;
+        Ok(Geometry { plots: vec![plot], legend, marks, entries: canvas::entry_colours(entries) })
+    })
+}
+
+/// The plotting area's rectangle in device pixels.
+fn plot_rect(chart: &Chart<'_, '_>) -> canvas::Rect {
+    let (x, y) = chart.plotting_area().get_pixel_range();
+    [x.start, y.start, x.end, y.end]
+}
+
+/// The x range of values with a margin: at least 5% of the largest |x| either side, so
+/// that a single value still has room.
+fn x_range(x0: f64, x1: f64) -> (f64, f64) {
+    let pad = ((x1 - x0) * 0.07).max(0.05 * if x1 != 0.0 { x1.abs() } else { 0.5 });
+    (x0 - pad, x1 + pad)
+}
+
+/// The y range: the data with a margin, padded past the quantity's bounds when the data
+/// reach them (a marker at 0 or 1 stays whole inside the frame), never further.
+fn y_range(y0: f64, y1: f64, (low, high): (Option<f64>, Option<f64>)) -> (f64, f64) {
+    if let (Some(l), Some(h)) = (low, high) {
+        // A rate: the whole range, so that figures compare at a glance.
+        let pad = (h - l) * 0.05;
+        return (l - pad, h + pad);
+    }
+    let span = (y1 - y0).max(1e-3 * y1.abs().max(1.0));
+    let pad = span * 0.1;
+    let mut lo = y0 - pad;
+    if let Some(l) = low
+        && y0 >= l
+    {
+        // The data never go below the bound: pad a little past it, no further.
+        lo = lo.max(l - span * 0.03);
+    }
+    (lo, y1 + pad)
+}
+
+/// Where consecutive measured settings are too far apart to join by a line: further
+/// than 1.75 times the median spacing of all the figure's settings (a setting in
+/// between was not run).
+fn gap_limit(xs: &[f64]) -> f64 {
+    let mut gaps: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).filter(|g| *g > 0.0).collect();
+    if gaps.len() < 2 {
+        return f64::INFINITY;
+    }
+    gaps.sort_by(f64::total_cmp);
+    1.75 * gaps[gaps.len() / 2]
+}
+
+/// Draws a metric against a setting into `file` (PNG): each series' points joined
+/// where settings are adjacent, intervals as bars (clipped to the quantity's bounds),
+/// points on fewer than [`MIN_BASIS`] episodes hollow with their count; series
+/// sharing x values offset slightly so that their bars stay apart.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow::Result<Geometry> {
+    let clip = |v: f64| {
+        let v = drawing.y_bounds.0.map_or(v, |l| v.max(l));
+        drawing.y_bounds.1.map_or(v, |h| v.min(h))
+    };
+    let drawn = |p: &&Point| p.value.is_finite() && p.n > 0;
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let mut xs: Vec<f64> = Vec::new();
+    for p in series.iter().flat_map(|s| s.points.iter()) {
+        if p.x.is_finite() {
+            xs.push(p.x);
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+        }
+    }
+    for p in series.iter().flat_map(|s| s.points.iter()).filter(drawn) {
+        let (lo, hi) = if p.lo.is_finite() && p.n >= MIN_BASIS { (clip(p.lo), clip(p.hi)) } else { (p.value, p.value) };
+        y0 = y0.min(lo.min(p.value));
+        y1 = y1.max(hi.max(p.value));
+    }
+    if !x0.is_finite() {
+        (x0, x1) = (0.0, 1.0);
+    }
+    if !y0.is_finite() {
+        (y0, y1) = (0.0, 1.0);
+    }
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let limit = gap_limit(&xs);
+    let (xa, xb) = x_range(x0, x1);
+    let (ya, yb) = y_range(y0, y1, drawing.y_bounds);
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut small = false;
+    let bases: Vec<(u64, u64)> = series
+        .iter()
+        .map(|s| {
+            let ns = s.points.iter().filter(drawn).map(|p| p.n);
+            (ns.clone().min().unwrap_or(0), ns.max().unwrap_or(0))
+        })
+        .collect();
+    // One count for every point of every series: said once.
+    let common = bases.first().filter(|b| b.0 == b.1 && bases.iter().all(|c| c == *b)).map(|b| b.0);
+    for (s, &(lo, hi)) in series.iter().zip(&bases) {
+        small |= lo < MIN_BASIS && hi > 0;
+        let basis = if hi == 0 {
+            " (nothing to draw)".to_string()
+        } else if common.is_some() {
+            String::new()
+        } else if lo == hi {
+            format!(" (n = {lo} a point)")
+        } else {
+            format!(" (n = {lo}-{hi} a point)")
+        };
+        entries.push(Entry::new(format!("{}{basis}", s.label), Sample::Series(s.look)));
+    }
+    let every = common.map_or(String::new(), |n| format!("; every point: n = {n} episodes"));
+    if !drawing.note.is_empty() || !every.is_empty() {
+        entries.push(Entry::new(format!("{}{every}", drawing.note), Sample::Text));
+    }
+    if small {
+        entries.push(Entry::new(format!("hollow, no bar: fewer than {MIN_BASIS} episodes (n printed)"), Sample::Text));
+    }
+    // Offsets: 1.2% of the x range between neighbouring series.
+    let step = (xb - xa) * 0.012;
+    let count = series.len();
+    let offset = move |i: usize| if count > 1 { (i as f64 - (count - 1) as f64 / 2.0) * step } else { 0.0 };
+    framed(file, &drawing.title, &entries, |panel, px| {
+        let mut chart = chart(panel, ((xa, xb), (ya, yb)), (&drawing.x_label, &drawing.y_label), px)?;
+        let mut marks = Vec::new();
+        let cap = (xb - xa) * 0.006;
+        for (i, s) in series.iter().enumerate() {
+            let shift = offset(i);
+            let pts: Vec<&Point> = s.points.iter().filter(drawn).collect();
+            let most = pts.iter().map(|p| p.n).max().unwrap_or(0);
+            // Lines between adjacent measured settings only; dotted into a point on
+            // too few episodes to trust.
+            let mut run: Vec<(f64, f64)> = Vec::new();
+            for pair in s.points.windows(2) {
+                let (p, q) = (&pair[0], &pair[1]);
+                let joined = drawn(&p) && drawn(&q) && q.x - p.x <= limit;
+                let weak = p.n < MIN_BASIS || q.n < MIN_BASIS;
+                if joined && !weak {
+                    if run.is_empty() {
+                        run.push((p.x + shift, p.value));
+                    }
+                    run.push((q.x + shift, q.value));
+                    continue;
+                }
+                line(&mut chart, &run, s.look, 2.2, px)?;
+                run.clear();
+                if joined {
+                    let dotted = Look { dash: super::style::Dash::Dotted, ..s.look };
+                    line(&mut chart, &[(p.x + shift, p.value), (q.x + shift, q.value)], dotted, 1.6, px)?;
+                }
+            }
+            line(&mut chart, &run, s.look, 2.2, px)?;
+            for p in &pts {
+                let x = p.x + shift;
+                let bar = stroke(s.look.colour, px.stroke(1.8));
+                if p.n >= MIN_BASIS && p.lo.is_finite() && p.hi.is_finite() {
+                    let (lo, hi) = (clip(p.lo), clip(p.hi));
+                    chart
+                        .draw_series([
+                            PathElement::new(vec![(x, lo), (x, hi)], bar),
+                            PathElement::new(vec![(x - cap, lo), (x + cap, lo)], bar),
+                            PathElement::new(vec![(x - cap, hi), (x + cap, hi)], bar),
+                        ])
+                        .map_err(err)?;
+                    marks.push(chart.backend_coord(&(x, lo)));
+                    marks.push(chart.backend_coord(&(x, hi)));
+                }
+                let look = if p.n < MIN_BASIS { Look { filled: false, ..s.look } } else { s.look };
+                canvas::draw_marker(chart.plotting_area(), (x, p.value), look, px.n(6.0), px)?;
+                marks.push(chart.backend_coord(&(x, p.value)));
+                // A point on clearly fewer episodes than the series' most prints its
+                // count.
+                if p.n < MIN_BASIS || (p.n as f64) < 0.9 * most as f64 {
+                    note(&chart, (x, p.value), &format!("n={}", p.n), s.look.colour, px)?;
+                }
+            }
+            // Settings measured but with nothing to draw (no successful episode):
+            // said at the bottom of the frame, not left blank.
+            if !pts.is_empty() {
+                for p in s.points.iter().filter(|p| p.n == 0) {
+                    note(&chart, (p.x + shift, ya), "n=0", s.look.colour, px)?;
+                }
+            }
+        }
+        Ok((plot_rect(&chart), marks))
+    })
+}
+
+/// A small note in `colour` just right of and above a data point.
+fn note(chart: &Chart<'_, '_>, at: (f64, f64), text: &str, colour: RGBColor, px: Px) -> anyhow::Result<()> {
+    let font = px.font(canvas::NOTE).color(&colour);
+    let p = chart.backend_coord(&at);
+    let area = chart.plotting_area();
+    let (bx, by) = area.get_base_pixel();
+    let width = area.estimate_text_size(text, &font).map_or(0, |(w, _)| w as i32);
+    let (right, _) = area.dim_in_pixel();
+    // Right of the point, or left of it where the frame would cut it.
+    let x = if p.0 - bx + px.n(7.0) + width > right as i32 { p.0 - bx - px.n(7.0) - width } else { p.0 - bx + px.n(7.0) };
+    let at = (x, p.1 - by - px.n(canvas::NOTE + 4.0));
+    area.strip_coord_spec().draw(&Text::new(text.to_string(), at, font)).map_err(err)
+}
+
+/// One planner's length ratios for an ECDF: its successful episodes' ratios (sorted)
+/// out of all its episodes.
+#[derive(Debug, Clone)]
+pub struct Distribution {
+    /// Legend label.
+    pub label: String,
+    /// How it is drawn.
+    pub look: Look,
+    /// The successful episodes' values, sorted.
+    pub values: Vec<f64>,
+    /// All its episodes: the curve ends at `values.len() / episodes`, the failures a
+    /// plateau to the right edge.
+    pub episodes: u64,
+}
+
+/// The largest ratio an ECDF's axis runs to; larger values are counted in the legend.
+pub const ECDF_CAP: f64 = 4.0;
+
+/// Draws each distribution's ECDF over all its episodes into `file` (PNG): y is the
+/// fraction of episodes that succeeded with a value at or below x, so a curve stops
+/// rising at the planner's success rate. The axis runs to the largest value (at most
+/// [`ECDF_CAP`]). Distributions with no successful episode are named in a note, not
+/// drawn as flat lines.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[Distribution]) -> anyhow::Result<Geometry> {
+    let drawn: Vec<&Distribution> = series.iter().filter(|d| !d.values.is_empty() && d.episodes > 0).collect();
+    let none: Vec<&str> = series.iter().filter(|d| d.values.is_empty()).map(|d| d.label.as_str()).collect();
+    let lowest = drawn.iter().filter_map(|d| d.values.first()).copied().fold(1.0, f64::min);
+    let highest = drawn.iter().filter_map(|d| d.values.last()).copied().fold(1.0, f64::max);
+    let x0 = lowest - 0.02 * (highest.min(ECDF_CAP) - lowest).max(0.1);
+    let x_max = highest.min(ECDF_CAP) + 0.03 * (highest.min(ECDF_CAP) - x0);
+    let mut entries: Vec<Entry> = drawn
+        .iter()
+        .map(|d| {
+            let beyond = d.values.iter().filter(|v| **v > ECDF_CAP).count();
+            let more = if beyond > 0 { format!(", {beyond} beyond {ECDF_CAP}") } else { String::new() };
+            Entry::new(
+                format!("{}: {} of {} succeed{more}", d.label, d.values.len(), d.episodes),
+                Sample::Line(d.look, 2.4),
+            )
+        })
+        .collect();
+    if !none.is_empty() {
+        entries.push(Entry::new(format!("no successful episode: {}", none.join("; ")), Sample::Text));
+    }
+    framed(file, &drawing.title, &entries, |panel, px| {
+        let mut chart = chart(panel, ((x0, x_max), (-0.03, 1.03)), (&drawing.x_label, &drawing.y_label), px)?;
+        let mut marks = Vec::new();
+        for d in &drawn {
+            let n = d.episodes as f64;
+            // A staircase: up by 1/n at each value.
+            let mut pts = vec![(x0, 0.0)];
+            for (k, v) in d.values.iter().enumerate() {
+                let v = v.min(x_max);
+                pts.push((v, k as f64 / n));
+                pts.push((v, (k + 1) as f64 / n));
+            }
+            pts.push((x_max, d.values.len() as f64 / n));
+            marks.extend(pts.iter().map(|p| chart.backend_coord(p)));
+            line(&mut chart, &pts, d.look, 2.4, px)?;
+        }
+        Ok((plot_rect(&chart), marks))
+    })
+}
+
+/// One planner's outcome counts at one setting.
+#[derive(Debug, Clone, Copy)]
+pub struct Outcomes {
+    /// The setting.
+    pub x: f64,
+    /// Successes, collisions, timeouts.
+    pub counts: [u64; 3],
+}
+
+/// Draws, for each planner, its outcome fractions stacked (success, collision,
+/// timeout) at each setting: small multiples side by side, one per planner, sharing
+/// the y axis, into `file` (PNG).
+///
+/// # Errors
+/// A drawing or file error.
+pub fn outcomes(
+    file: &FsPath,
+    drawing: &TrendDrawing,
+    planners: &[(String, Vec<Outcomes>)],
+) -> anyhow::Result<Geometry> {
+    const COLOURS: [RGBColor; 3] = [RGBColor(0, 158, 115), RGBColor(213, 94, 0), RGBColor(120, 120, 120)];
+    let entries = vec![
+        Entry::new("success", Sample::Fill(COLOURS[0])),
+        Entry::new("collision", Sample::Fill(COLOURS[1])),
+        Entry::new("timeout", Sample::Fill(COLOURS[2])),
+    ];
+    let settings: Vec<f64> = {
+        let mut xs: Vec<f64> = planners.iter().flat_map(|(_, o)| o.iter().map(|o| o.x)).collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        xs
+    };
+    framed(file, &drawing.title, &entries, |panel, px| {
+        let columns = planners.len().clamp(1, 4);
+        let rows = planners.len().div_ceil(columns).max(1);
+        let cells = panel.split_evenly((rows, columns));
+        let mut plots = Vec::new();
+        let mut marks = Vec::new();
+        for (cell, (name, outcomes)) in cells.iter().zip(planners) {
+            let k = settings.len().max(1) as f64;
+            let (head, body) = cell.split_vertically(px.n(26.0));
+            let n: Vec<u64> = outcomes.iter().map(|o| o.counts.iter().sum()).collect();
+            let (lo, hi) = (n.iter().min().copied().unwrap_or(0), n.iter().max().copied().unwrap_or(0));
+            let basis = if lo == hi { format!("n = {lo} a bar") } else { format!("n = {lo}-{hi} a bar") };
+            let text = format!("{name} ({basis})");
+            head.draw(&Text::new(text, (px.n(64.0), px.n(4.0)), px.font(canvas::NOTE + 1.0))).map_err(err)?;
+            let mut chart = ChartBuilder::on(&body)
+                .margin_right(px.n(10.0))
+                .x_label_area_size(px.n(44.0))
+                .y_label_area_size(px.n(60.0))
+                .build_cartesian_2d(-0.5..k - 0.5, 0.0..1.0)
+                .map_err(err)?;
+            let labels: Vec<String> = settings.iter().map(|x| tick(*x)).collect();
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(settings.len())
+                .y_labels(5)
+                .x_label_formatter(&|v| {
+                    let i = v.round();
+                    if (v - i).abs() < 1e-6 && i >= 0.0 {
+                        labels.get(i as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_label_formatter(&|v| tick(*v))
+                .label_style(px.font(canvas::NOTE))
+                .x_desc(&drawing.x_label)
+                .axis_desc_style(px.font(canvas::NOTE))
+                .bold_line_style(RGBColor(225, 225, 225))
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(err)?;
+            for o in outcomes {
+                let Some(i) = settings.iter().position(|x| x.to_bits() == o.x.to_bits()) else { continue };
+                let total = o.counts.iter().sum::<u64>().max(1) as f64;
+                let mut base = 0.0;
+                let i = i as f64;
+                for (c, &count) in o.counts.iter().enumerate() {
+                    let top = base + count as f64 / total;
+                    if count > 0 {
+                        chart
+                            .draw_series(std::iter::once(Rectangle::new(
+                                [(i - 0.35, base), (i + 0.35, top)],
+                                COLOURS[c].filled(),
+                            )))
+                            .map_err(err)?;
+                    }
+                    base = top;
+                }
+                marks.push(chart.backend_coord(&(i, 1.0)));
+                marks.push(chart.backend_coord(&(i, 0.0)));
+            }
+            plots.push(plot_rect(&chart));
+        }
+        let first = plots.first().copied().unwrap_or_default();
+        let union = plots.iter().fold(first, |a, b| [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]);
+        Ok((union, marks))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rate_axis_pads_past_both_ends() {
+        let (lo, hi) = y_range(0.0, 1.0, (Some(0.0), Some(1.0)));
+        assert!(lo < 0.0 && hi > 1.0);
+    }
+
+    #[test]
+    fn a_count_axis_pads_only_a_little_below_zero() {
+        let (lo, hi) = y_range(0.0, 10.0, (Some(0.0), None));
+        assert!((-0.31..0.0).contains(&lo), "{lo}");
+        assert!(hi > 10.0);
+        let (lo, _) = y_range(4.0, 10.0, (Some(0.0), None));
+        assert!(lo > 3.0);
+    }
+
+    #[test]
+    fn a_setting_left_out_breaks_the_line() {
+        // The overtaking sweep: 0, 0.5, 1, 1.5, then 3 m/s.
+        let limit = gap_limit(&[0.0, 0.5, 1.0, 1.5, 3.0]);
+        assert!((0.5..1.5).contains(&limit));
+        // A geometric grid (field counts) stays joined.
+        let limit = gap_limit(&[16.0, 32.0, 64.0]);
+        assert!(32.0 <= limit);
+    }
+}
