@@ -38,6 +38,36 @@ pub fn read_episodes(dir: &Path) -> anyhow::Result<Vec<EpisodeRecord>> {
     reader.deserialize().collect::<Result<_, _>>().with_context(|| format!("{} does not parse", file.display()))
 }
 
+/// The totals of a finished run, from its rows (in the sweep's episode order).
+///
+/// # Errors
+/// Rows that are not the experiment's episodes in its order.
+pub fn totals(experiment: &Experiment, records: &[EpisodeRecord]) -> anyhow::Result<crate::sweep::Totals> {
+    let mut totals = crate::sweep::Totals::new(experiment);
+    let ids: Vec<EpisodeId> = crate::sweep::episodes(experiment).collect();
+    anyhow::ensure!(
+        ids.len() == records.len(),
+        "episodes.csv has {} rows; the experiment has {} episodes",
+        records.len(),
+        ids.len()
+    );
+    for (id, r) in ids.iter().zip(records) {
+        let name = &experiment.cells[id.cell].planners[id.planner].name;
+        anyhow::ensure!(
+            r.cell == id.cell && r.seed == id.seed && r.planner == *name,
+            "episodes.csv row {} is cell {}, seed {}, {}; the experiment's episode there is cell {}, seed {}, {name}",
+            id.id + 1,
+            r.cell,
+            r.seed,
+            r.planner,
+            id.cell,
+            id.seed
+        );
+        totals.add(*id, r);
+    }
+    Ok(totals)
+}
+
 /// Each successful episode's flown length over the shortest successful reference
 /// flight of the same cell and seed (NaN for the others, and where no reference
 /// succeeded), in row order.

@@ -115,7 +115,8 @@ enum Command {
     /// comparison tables (sortable), every figure (embedded: no network needed to
     /// open it) and the command that replays each collision and timeout. With
     /// --redraw, first draws the folder's figures again from its episodes.csv (no
-    /// episode is flown but the one each paths figure shows).
+    /// episode is flown but the one each paths figure shows), and rewrites the
+    /// summary and manifest from it.
     Report {
         /// The results folder (holding episodes.csv and manifest.json).
         dir: PathBuf,
@@ -486,6 +487,13 @@ fn report(dir: &Path, experiment: Option<&Path>, redraw: bool) -> Result<(), Fai
         return Err(bad_input(anyhow::anyhow!("{}: no episodes.csv (is it a results folder?)", dir.display())));
     }
     if redraw {
+        // Everything a run writes after its episodes but run.json: the summary, the
+        // manifest (it records the figures' configuration), the comparison, figures.
+        let records = runner::figures::read_episodes(dir).map_err(bad_input)?;
+        let totals = runner::figures::totals(&experiment, &records)
+            .map_err(|e| bad_input(e.context(format!("{} is not this experiment's run", dir.display()))))?;
+        runner::report::summary(&experiment, &totals, &dir.join("summary.csv")).map_err(run_failed)?;
+        runner::report::manifest(&experiment, &totals, &dir.join("manifest.json")).map_err(run_failed)?;
         runner::comparison::write(&experiment, dir).map_err(run_failed)?;
         let figures = runner::figures::draw(&experiment, dir).map_err(run_failed)?;
         eprintln!("{}: drew {}", dir.display(), figures.iter().map(|f| f.file.as_str()).collect::<Vec<_>>().join(", "));

@@ -310,7 +310,8 @@ fn note(chart: &Chart<'_, '_>, at: (f64, f64), text: &str, colour: RGBColor, px:
     let width = area.estimate_text_size(text, &font).map_or(0, |(w, _)| w as i32);
     let (right, _) = area.dim_in_pixel();
     // Right of the point, or left of it where the frame would cut it.
-    let x = if p.0 - bx + px.n(7.0) + width > right as i32 { p.0 - bx - px.n(7.0) - width } else { p.0 - bx + px.n(7.0) };
+    let x =
+        if p.0 - bx + px.n(7.0) + width > right as i32 { p.0 - bx - px.n(7.0) - width } else { p.0 - bx + px.n(7.0) };
     let at = (x, p.1 - by - px.n(canvas::NOTE + 4.0));
     area.strip_coord_spec().draw(&Text::new(text.to_string(), at, font)).map_err(err)
 }
