@@ -10,7 +10,7 @@
 //! plans it made on the way ([`PlanEvent`]) and, for traces, a note on what it did. The
 //! loop knows no planner by name, and this module imports none.
 
-use geometry::{Circle, DubinsPath, Path, Pose, Turn};
+use geometry::{Circle, DVec2, DubinsPath, Path, Pose, Turn};
 use sensor::{Reading, VisibleRegion};
 
 /// What the planner sees at one tick.
@@ -101,8 +101,14 @@ pub struct PlanEvent {
     pub time: f64,
     /// Where the vehicle was.
     pub pose: Pose,
-    /// Every circle the plan keeps out of, as used (empty if it plans otherwise).
+    /// Every circle the plan keeps out of, as used, where it is at the event's time
+    /// (empty if it plans otherwise).
     pub avoided: Vec<Circle>,
+    /// Per circle of `avoided`, the velocity the plan predicts it moves at, m/s
+    /// (zero for one it takes as still; empty if it predicts no motion): at time
+    /// `t` the plan expects circle `i` at `avoided[i].center + velocities[i] * (t -
+    /// time)`.
+    pub velocities: Vec<DVec2>,
     /// Whether a path was found.
     pub found: bool,
     /// What made it replan, if the planner says.

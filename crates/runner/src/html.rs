@@ -66,8 +66,27 @@ pub fn base64(bytes: &[u8]) -> String {
     out
 }
 
+/// A cell's text as shown: a decimal number with its digits after the sixth decimal
+/// cut (and trailing zeros dropped); anything else as it is. The cell keeps the exact
+/// value for sorting.
+fn shown_number(v: &str) -> String {
+    match v.parse::<f64>() {
+        Ok(x) if v.contains('.') && x.is_finite() => {
+            let text = format!("{x:.6}");
+            let text = text.trim_end_matches('0').trim_end_matches('.');
+            if text == "-0" { "0".to_string() } else { text.to_string() }
+        }
+        _ => v.to_string(),
+    }
+}
+
 /// A CSV file as a sortable HTML table (`None` if the file is not there).
-fn table(dir: &Path, name: &str, id: &str) -> anyhow::Result<Option<String>> {
+fn table(
+    dir: &Path,
+    name: &str,
+    id: &str,
+    keep: impl Fn(&csv::StringRecord) -> bool,
+) -> anyhow::Result<Option<String>> {
     let file = dir.join(name);
     if !file.is_file() {
         return Ok(None);
@@ -81,14 +100,12 @@ fn table(dir: &Path, name: &str, id: &str) -> anyhow::Result<Option<String>> {
     html.push_str("</tr></thead><tbody>\n");
     for row in reader.records() {
         let row = row.with_context(|| format!("{} does not parse", file.display()))?;
+        if !keep(&row) {
+            continue;
+        }
         html.push_str("<tr>");
         for v in &row {
-            // Long floats are cut to 6 significant digits for reading; the cell keeps
-            // the exact value for sorting.
-            let shown =
-                v.parse::<f64>().ok().filter(|_| v.contains('.')).map_or_else(|| v.to_string(), |x| format!("{x:.6}"));
-            let shown = shown.trim_end_matches('0').trim_end_matches('.').to_string();
-            let shown = if shown.is_empty() || shown == "-" { v.to_string() } else { shown };
+            let shown = shown_number(v);
             let _ = write!(html, "<td data-v=\"{}\">{}</td>", escape(v), escape(&shown));
         }
         html.push_str("</tr>\n");
@@ -116,13 +133,14 @@ fn failures(file: &Path, dir: &Path) -> anyhow::Result<(usize, String)> {
         );
         let _ = write!(
             html,
-            "<tr><td data-v=\"{0}\">{0}</td><td data-v=\"{1}\">{1}</td><td>{2}</td><td>{3}</td><td data-v=\"{4}\">{4:.1}</td><td><code>{5}</code></td></tr>",
+            "<tr><td data-v=\"{0}\">{0}</td><td data-v=\"{1}\">{1}</td><td>{2}</td><td>{3}</td><td data-v=\"{4}\">{6}</td><td><code>{5}</code></td></tr>",
             r.cell,
             r.seed,
             escape(&r.planner),
             outcome,
             r.flown_length.0,
-            escape(&command)
+            escape(&command),
+            shown_number(&format!("{:.6}", r.flown_length.0))
         );
         html.push('\n');
     }
@@ -131,7 +149,7 @@ fn failures(file: &Path, dir: &Path) -> anyhow::Result<(usize, String)> {
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
-table{border-collapse:collapse;font-size:13px;margin:.5em 0 1.5em}th,td{border:1px solid #ccc;padding:2px 6px;text-align:right}\
+table{border-collapse:collapse;font-size:13px;margin:.5em 0 1.5em}th,td{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}\
 th{background:#eee;cursor:pointer;position:sticky;top:0}th.asc::after{content:' \\25B2'}th.desc::after{content:' \\25BC'}\
 td:nth-child(-n+5){text-align:left}figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}\
 figcaption{font-size:13px;color:#555}.wide{overflow-x:auto}code{font-size:12px}";
@@ -193,18 +211,13 @@ pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> any
         let _ = write!(html, " Run: {t:.1} s on {} threads.", run["threads"].as_u64().unwrap_or(0));
     }
     html.push_str("</p>\n<p>Click a column's header to sort by it (again: the other way).</p>\n");
-    for (file, title, id) in [
-        (
-            "comparison.csv",
-            "Comparison (rates with 95% Wilson intervals; ratios to the shorter reference)",
-            "comparison",
-        ),
-        ("comparison_timing.csv", "Planner time per plan (this run's machine)", "timing"),
-        ("summary.csv", "Summary per cell and planner", "summary"),
-    ] {
-        if let Some(t) = table(dir, file, id)? {
-            let _ = write!(html, "<h2>{title}</h2>\n<p><code>{file}</code></p>\n<div class=\"wide\">{t}</div>\n");
-        }
+    // The headline: each planner pooled over every cell.
+    let pooled = |r: &csv::StringRecord| r.get(0) == Some("all");
+    if let Some(t) = table(dir, "comparison.csv", "pooled", pooled)? {
+        let _ = write!(
+            html,
+            "<h2>Each planner over every cell</h2>\n<p>From <code>comparison.csv</code>: outcome rates with 95% Wilson intervals, the median and 90th percentile of the length ratio to the shorter reference (successful episodes), mean replans.</p>\n<div class=\"wide\">{t}</div>\n"
+        );
     }
     html.push_str("<h2>Figures</h2>\n");
     let mut images: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -216,7 +229,12 @@ pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> any
             !name.starts_with('.') && (name.ends_with(".png") || name.ends_with(".gif"))
         })
         .collect();
-    images.sort();
+    // The experiment's figures in its order, then the others (the comparison's ECDF).
+    let place = |p: &PathBuf| {
+        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        (experiment.plots.iter().position(|s| s.file == name).unwrap_or(usize::MAX), name)
+    };
+    images.sort_by_key(place);
     for image in &images {
         let bytes = std::fs::read(image).with_context(|| format!("cannot read {}", image.display()))?;
         let file = image.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -228,6 +246,19 @@ pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> any
             base64(&bytes)
         );
         html.push('\n');
+    }
+    for (file, title, id) in [
+        (
+            "comparison.csv",
+            "Comparison (rates with 95% Wilson intervals; ratios to the shorter reference)",
+            "comparison",
+        ),
+        ("comparison_timing.csv", "Planner time per plan (this run's machine)", "timing"),
+        ("summary.csv", "Summary per cell and planner", "summary"),
+    ] {
+        if let Some(t) = table(dir, file, id, |_| true)? {
+            let _ = write!(html, "<h2>{title}</h2>\n<p><code>{file}</code></p>\n<div class=\"wide\">{t}</div>\n");
+        }
     }
     if dir.join("episodes.csv").is_file() {
         let (n, t) = failures(experiment_file, dir)?;
@@ -261,6 +292,16 @@ mod tests {
         ] {
             assert_eq!(base64(plain.as_bytes()), coded);
         }
+    }
+
+    #[test]
+    fn numbers_are_shown_cut_but_whole_numbers_untouched() {
+        assert_eq!(shown_number("100"), "100");
+        assert_eq!(shown_number("0.021542999"), "0.021543");
+        assert_eq!(shown_number("1.50"), "1.5");
+        assert_eq!(shown_number("-0.0000001"), "0");
+        assert_eq!(shown_number("online"), "online");
+        assert_eq!(shown_number("turn_radius=3;field_count=32"), "turn_radius=3;field_count=32");
     }
 
     #[test]

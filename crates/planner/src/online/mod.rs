@@ -598,10 +598,17 @@ impl OnlinePlanner {
                 self.infeasible += 1;
             }
             let fitted = e.core_kind != CoreKind::Enclosing;
+            // The moving estimate's predicted velocity (the first circle's, when the
+            // planner predicts); the remembered ones are still.
+            let mut velocities = self.predictive.planned_velocity.clone();
+            if !velocities.is_empty() {
+                velocities.resize(self.avoid.len(), DVec2::ZERO);
+            }
             self.events.push(PlanEvent {
                 time: now,
                 pose,
                 avoided: self.avoid.clone(),
+                velocities,
                 found: plan.is_some(),
                 note: Some(EventNote { estimate: e.circle, track: Some(track), fitted }),
             });

@@ -44,6 +44,9 @@ pub struct Animation<'a> {
     pub frame_ms: u32,
 }
 
+/// A ray that hit something: dark, apart from every planner's colour.
+const RAY_HIT: RGBColor = RGBColor(60, 60, 60);
+
 /// Logical (and device: a GIF is drawn at one sample a pixel, its palette has no room
 /// for anti-aliasing) width of an animation.
 const GIF_WIDTH: u32 = 720;
@@ -71,9 +74,9 @@ pub fn animation(file: &FsPath, a: &Animation<'_>) -> anyhow::Result<()> {
     let (_, panel_h) = paths::panel_size(lo, hi, f64::from(GIF_WIDTH));
     let legend = vec![
         Entry::new("obstacle (true)", Sample::Fill(paths::OBSTACLE)),
-        Entry::new("flown", Sample::Line(a.look, 3.0)),
+        Entry::new("flown", Sample::Line(Look { dash: Dash::Solid, ..a.look }, 3.0)),
         Entry::new("plan in force", Sample::Line(Look { dash: Dash::Solid, ..a.look }, 1.0)),
-        Entry::new("circles it avoids (dashed)", Sample::Dashed(a.look.colour)),
+        Entry::new("circles the plan avoids, where it expects them (dashed)", Sample::Dashed(a.look.colour)),
         Entry::new(
             "ray: hit / clear",
             Sample::Line(Look { colour: RGBColor(213, 94, 0), dash: Dash::Solid, ..a.look }, 1.0),
@@ -169,14 +172,16 @@ fn draw_frame(
 ) -> anyhow::Result<()> {
     let t = frame.time;
     paths::draw_obstacles(chart, a.scene.world, None, t)?;
-    // The circles of the plan in force: where the planner placed them for that plan
-    // (a predictive planner's are already where it expects the obstacle), not every
-    // estimate ever made where it was made.
+    // The circles of the plan in force, where that plan expects them at the frame's
+    // time (a predictive planner's moving estimate carried along at its predicted
+    // velocity), not every estimate ever made where it was made.
     let current = a.replans.iter().rev().find(|e| e.time <= t);
     if let Some(e) = current {
         let dashed = Look { dash: Dash::Dashed, ..a.look };
-        for c in &e.avoided {
-            super::line(chart, &paths::circle_points(c, 96), dashed, 1.6, px)?;
+        for (i, c) in e.avoided.iter().enumerate() {
+            let u = e.velocities.get(i).copied().unwrap_or(DVec2::ZERO);
+            let then = Circle { center: c.center + u * (t - e.time), radius: c.radius };
+            super::line(chart, &paths::circle_points(&then, 96), dashed, 1.6, px)?;
         }
     }
     if let Some(plan) = a.plans.iter().rev().find(|p| p.time <= t).map(|p| &p.path) {
@@ -195,7 +200,7 @@ fn draw_frame(
         )
         .map_err(err)?;
     for (from, to, hit) in &frame.rays {
-        let c = if *hit { RGBColor(213, 94, 0) } else { RGBColor(150, 150, 150) };
+        let c = if *hit { RAY_HIT } else { RGBColor(170, 170, 170) };
         chart
             .draw_series(std::iter::once(PathElement::new(vec![(from.x, from.y), (to.x, to.y)], stroke(c, 1))))
             .map_err(err)?;

@@ -185,17 +185,21 @@ pub(super) fn scene_chart<'a, 'b>(area: &Area<'b>, lo: DVec2, hi: DVec2, px: Px)
 where
     'b: 'a,
 {
-    let (w, h) = area.dim_in_pixel();
     let (x_area, y_area, margin) = (px.n(52.0), px.n(76.0), px.n(10.0));
-    let plot_w = f64::from(w as i32 - y_area - 2 * margin);
-    let plot_h = f64::from(h as i32 - x_area - 2 * margin);
+    let build = |lo: DVec2, hi: DVec2| {
+        ChartBuilder::on(area)
+            .margin(margin)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
+            .map_err(err)
+    };
+    // The plotting area's pixels as plotters lays them out (a first build, nothing
+    // drawn): equal scale is exact only against those.
+    let (xs, ys) = build(lo, hi)?.plotting_area().get_pixel_range();
+    let (plot_w, plot_h) = (f64::from(xs.end - xs.start - 1), f64::from(ys.end - ys.start - 1));
     let (lo, hi) = equal_aspect(lo, hi, plot_w, plot_h);
-    let mut chart = ChartBuilder::on(area)
-        .margin(margin)
-        .x_label_area_size(x_area)
-        .y_label_area_size(y_area)
-        .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)
-        .map_err(err)?;
+    let mut chart = build(lo, hi)?;
     // About a label every 100 pixels across and every 45 up: never crowded.
     let (x_ticks, y_ticks) = ((plot_w / px.0 / 100.0).max(2.0) as usize, (plot_h / px.0 / 45.0).max(2.0) as usize);
     chart
@@ -527,4 +531,36 @@ pub(super) fn measure(title: &str, legend: &[Entry]) -> (f64, f64) {
     let area = BitMapBackend::with_buffer(&mut buf, (WIDTH * canvas::SUPERSAMPLE, 1)).into_drawing_area();
     let px = Px(f64::from(canvas::SUPERSAMPLE));
     (canvas::title_height(&area, title, px), canvas::legend_height(&area, legend, px))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_chart_has_one_scale_on_both_axes() {
+        // A wide field and a tall one, in a panel of each shape: a metre is as many
+        // pixels across as up, to a tenth of a percent.
+        for (lo, hi, size) in [
+            (DVec2::new(0.0, -20.0), DVec2::new(160.0, 20.0), (720u32, 300u32)),
+            (DVec2::new(-5.0, -50.0), DVec2::new(5.0, 250.0), (500, 700)),
+            (DVec2::new(0.0, 0.0), DVec2::new(3000.0, 300.0), (1000, 260)),
+        ] {
+            crate::plot::register_font();
+            let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+            let area = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            let chart = scene_chart(&area, lo, hi, Px(1.0)).unwrap();
+            let (x0, y0) = chart.backend_coord(&(lo.x, lo.y));
+            let (x1, y1) = chart.backend_coord(&(hi.x, hi.y));
+            let sx = f64::from(x1 - x0) / (hi.x - lo.x);
+            let sy = f64::from(y0 - y1) / (hi.y - lo.y);
+            assert!(
+                (sx / sy - 1.0).abs() < 2.0 / f64::from((x1 - x0).min(y0 - y1)),
+                "{lo} {hi}: {sx} against {sy} px/m"
+            );
+            // And everything asked for is inside the frame.
+            let (xs, ys) = chart.plotting_area().get_pixel_range();
+            assert!(xs.contains(&x0) && xs.contains(&x1) && ys.contains(&y0) && ys.contains(&y1));
+        }
+    }
 }

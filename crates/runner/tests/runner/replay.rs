@@ -138,3 +138,99 @@ fn bad_episode_choices_exit_2() {
         assert!(String::from_utf8_lossy(&out.stderr).contains(needle), "{args:?}");
     }
 }
+
+/// The pixels of `frame` (RGBA) close to the obstacle grey, as connected components:
+/// each one's pixel coordinates. A thin line across an obstacle (the plan, the ray)
+/// counts as the obstacle where it has grey two pixels above and below.
+fn grey_components(frame: &[u8], w: usize, h: usize) -> Vec<Vec<(usize, usize)>> {
+    let pure = |i: usize| frame[i * 4..i * 4 + 3].iter().all(|c| c.abs_diff(165) <= 6);
+    let grey = |i: usize| {
+        pure(i)
+            || (i >= 3 * w && i + 3 * w < w * h && (1..=3).any(|k| pure(i - k * w)) && (1..=3).any(|k| pure(i + k * w)))
+    };
+    let mut seen = vec![false; w * h];
+    let mut out = Vec::new();
+    for start in 0..w * h {
+        if seen[start] || !grey(start) {
+            continue;
+        }
+        let mut stack = vec![start];
+        seen[start] = true;
+        let mut pixels = Vec::new();
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            pixels.push((x, y));
+            let mut near = Vec::new();
+            if x > 0 {
+                near.push(i - 1);
+            }
+            if x + 1 < w {
+                near.push(i + 1);
+            }
+            if y > 0 {
+                near.push(i - w);
+            }
+            if y + 1 < h {
+                near.push(i + w);
+            }
+            for j in near {
+                if !seen[j] && grey(j) {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        out.push(pixels);
+    }
+    out
+}
+
+#[test]
+fn the_readme_gif_is_at_equal_scale_small_and_has_a_legend() {
+    // The issue: the showcase GIF was 6-7% taller than wide, 3.2 MB, with no legend.
+    let file = root().join("results/showcase/fig8_dynamic_seed0.gif");
+    let bytes = std::fs::metadata(&file).unwrap().len();
+    assert!(bytes <= 1_000_000, "{bytes} bytes");
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options.read_info(std::fs::File::open(&file).unwrap()).unwrap();
+    let (w, h) = (decoder.width() as usize, decoder.height() as usize);
+    let first = decoder.read_next_frame().unwrap().unwrap().clone();
+    assert_eq!((first.width as usize, first.height as usize), (w, h), "the first frame is whole");
+    let mut delays = vec![first.delay];
+    while let Some(f) = decoder.read_next_frame().unwrap() {
+        delays.push(f.delay);
+    }
+    // About 10 frames a second (delays in hundredths), the last held.
+    assert!(delays[..delays.len() - 1].iter().all(|d| *d == 10), "{:?}", &delays[..5]);
+    let parts = grey_components(&first.buffer, w, h);
+    // Discs fill pi/4 of their box; the legend's sample box fills all of it.
+    let (mut discs, mut boxes) = (0, 0);
+    for p in parts.iter().filter(|p| p.len() > 200) {
+        let n = p.len() as f64;
+        let (x0, x1) = (p.iter().map(|q| q.0).min().unwrap(), p.iter().map(|q| q.0).max().unwrap());
+        let (y0, y1) = (p.iter().map(|q| q.1).min().unwrap(), p.iter().map(|q| q.1).max().unwrap());
+        let fill = n / (((x1 - x0 + 1) * (y1 - y0 + 1)) as f64);
+        if fill > 0.97 {
+            boxes += 1;
+            continue;
+        }
+        assert!((0.7..0.85).contains(&fill), "a grey part filling {fill} of its box");
+        // A disc's pixels spread equally along x and y: the ratio of the spreads is
+        // the vertical over the horizontal scale, to well under a pixel.
+        let (mx, my) = (p.iter().map(|q| q.0 as f64).sum::<f64>() / n, p.iter().map(|q| q.1 as f64).sum::<f64>() / n);
+        let vx = p.iter().map(|q| (q.0 as f64 - mx).powi(2)).sum::<f64>() / n;
+        let vy = p.iter().map(|q| (q.1 as f64 - my).powi(2)).sum::<f64>() / n;
+        let aspect = (vy / vx).sqrt();
+        // The box to the pixel; the spreads within 2% (a filled polygon's rows at the
+        // poles are rasterized short; the exact scale is asserted from the chart's
+        // mapping in the plot module's tests).
+        let (bw, bh) = (x1 - x0 + 1, y1 - y0 + 1);
+        assert!(bw.abs_diff(bh) <= 1 && bw >= 30, "a disc {bw}x{bh} px");
+        assert!((aspect - 1.0).abs() < 0.02, "a disc {bw}x{bh} px: spread ratio {aspect}");
+        discs += 1;
+    }
+    assert_eq!(discs, 3, "fig8 has three discs");
+    assert_eq!(boxes, 1, "the legend's obstacle sample");
+    println!("README GIF: {bytes} bytes, {} frames, 3 discs at equal scale, legend present", delays.len());
+}
