@@ -102,13 +102,14 @@ pub fn draw(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Figure>> 
     for spec in &experiment.plots {
         let file = dir.join(&spec.file);
         let (geometry, planners) = match spec.kind {
-            PlotSpecKind::Paths { known, estimates, panels, band } => {
-                paths_figure(experiment, spec, Layers { known, estimates, panels, band }, &file)?
+            PlotSpecKind::Paths { known, estimates, panels, band, detections, zoom } => {
+                paths_figure(experiment, spec, Layers { known, estimates, panels, band, detections, zoom }, &file)?
             }
             PlotSpecKind::Trend { x, y, series } => {
                 trend_figure(experiment, &records, &ratios, spec, (x, y, series), &file)?
             }
             PlotSpecKind::Outcomes { x } => outcomes_figure(experiment, &records, spec, x, &file)?,
+            PlotSpecKind::Heatmap { x } => heatmap_figure(experiment, &records, spec, x, &file)?,
         };
         written.push(Figure { file: spec.file.clone(), geometry, planners });
     }
@@ -138,6 +139,8 @@ struct Layers {
     estimates: bool,
     panels: bool,
     band: bool,
+    detections: bool,
+    zoom: Option<[[f64; 2]; 2]>,
 }
 
 type Drawn = (Geometry, Vec<(String, plotters::style::RGBColor)>);
@@ -184,6 +187,13 @@ fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: 
             if layers.estimates {
                 drawing.estimates = log.estimates().collect();
             }
+            if layers.detections {
+                // The same flight again, watched tick by tick for its detections.
+                let replay = crate::replay::replay(experiment, episode, false, None)?;
+                drawing.detections = replay.detections.iter().map(|(_, p)| *p).collect();
+                drawing.plans = log.plans.iter().skip(1).map(|p| p.path.clone()).collect();
+                drawing.numbered = true;
+            }
             flights.push(drawing);
         }
     }
@@ -202,6 +212,7 @@ fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: 
         known: reference.as_ref(),
         speed: shown[0].vehicle.speed,
         band,
+        zoom: layers.zoom.map(|[a, b]| (geometry::DVec2::new(a[0], a[1]), geometry::DVec2::new(b[0], b[1]))),
     };
     Ok((plot::paths(file, &drawing, &flights, layers.panels)?, planners))
 }
@@ -356,4 +367,58 @@ fn outcomes_figure(
         y_bounds: (Some(0.0), Some(1.0)),
     };
     Ok((plot::outcomes(file, &drawing, &panels)?, Vec::new()))
+}
+
+fn heatmap_figure(
+    experiment: &Experiment,
+    records: &[EpisodeRecord],
+    spec: &PlotSpec,
+    x: SweepKey,
+    file: &Path,
+) -> anyhow::Result<Drawn> {
+    let names = experiment.planner_names();
+    // The shown cells' sweeps, in the file's order: a panel each.
+    let mut sweeps: Vec<&str> = Vec::new();
+    for &c in &spec.cells {
+        let s = experiment.cells[c].sweep.as_str();
+        if !sweeps.contains(&s) {
+            sweeps.push(s);
+        }
+    }
+    let mut panels = Vec::new();
+    for sweep in sweeps {
+        let only: Vec<usize> = spec.cells.iter().copied().filter(|&c| experiment.cells[c].sweep == sweep).collect();
+        let sub = PlotSpec { cells: only, ..spec.clone() };
+        let groups = by_x(experiment, &sub, x, None);
+        let rows = spec
+            .planners
+            .iter()
+            .map(|&p| {
+                let cells = groups
+                    .iter()
+                    .map(|(_, cells)| {
+                        let rows = records.iter().filter(|r| cells.contains(&r.cell) && r.planner == names[p]);
+                        let (mut successes, mut count) = (0, 0);
+                        for r in rows {
+                            count += 1;
+                            successes += u64::from(r.outcome == Outcome::Success);
+                        }
+                        (count > 0).then_some((successes, count))
+                    })
+                    .collect();
+                (names[p].clone(), cells)
+            })
+            .collect();
+        panels.push(plot::Heat { title: sweep.to_string(), columns: groups.iter().map(|g| g.0).collect(), rows });
+    }
+    let title =
+        if spec.title.is_empty() { format!("Success rate against {}", x.info().title) } else { spec.title.clone() };
+    let drawing = TrendDrawing {
+        title,
+        x_label: x.axis_label(),
+        y_label: String::new(),
+        note: "shade and number: success rate".into(),
+        y_bounds: (Some(0.0), Some(1.0)),
+    };
+    Ok((plot::heatmap(file, &drawing, &panels)?, Vec::new()))
 }

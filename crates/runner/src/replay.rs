@@ -207,6 +207,7 @@ pub fn write_plot(file: &FsPath, experiment: &Experiment, r: &Replay) -> anyhow:
         known: r.episode.reference.as_ref(),
         speed: experiment.cells[r.id.cell].vehicle.speed,
         band: None,
+        zoom: None,
     };
     plot::paths(file, &scene, &[f], false).map(|_| ())
 }
@@ -227,6 +228,7 @@ pub fn write_gif(file: &FsPath, experiment: &Experiment, r: &Replay, fps: f64) -
         known: None,
         speed: experiment.cells[r.id.cell].vehicle.speed,
         band: None,
+        zoom: None,
     };
     let name = &experiment.cells[r.id.cell].planners[r.id.planner].name;
     let animation = Animation {

@@ -232,7 +232,7 @@ pub struct PlotSpec {
 }
 
 /// What a figure draws.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PlotSpecKind {
     /// Flown paths on the scene as written.
     Paths {
@@ -244,10 +244,19 @@ pub enum PlotSpecKind {
         panels: bool,
         /// Shade the clearance band.
         band: bool,
+        /// Detections, replans' plans and numbered estimates.
+        detections: bool,
+        /// The window shown (lower left, upper right), metres.
+        zoom: Option<[[f64; 2]; 2]>,
     },
     /// Outcomes stacked against a swept key, a panel per planner.
     Outcomes {
         /// The x axis.
+        x: SweepKey,
+    },
+    /// Success rates, planner by swept key, a panel per sweep.
+    Heatmap {
+        /// The columns' key.
         x: SweepKey,
     },
     /// A metric against a swept key.

@@ -875,13 +875,32 @@ pub(super) fn plot(
     }
     let kind = match p.kind {
         PlotKind::Paths => {
-            PlotSpecKind::Paths { known: p.known, estimates: p.estimates, panels: p.panels, band: p.band }
+            if let Some([[x0, y0], [x1, y1]]) = p.zoom
+                && !(x0.is_finite() && y0.is_finite() && x1.is_finite() && y1.is_finite() && x1 > x0 && y1 > y0)
+            {
+                let why = format!(
+                    "[[{x0}, {y0}], [{x1}, {y1}]] is not a window: give [[x0, y0], [x1, y1]] with x1 > x0 and y1 > y0"
+                );
+                return Err(fail(&at("zoom"), why));
+            }
+            PlotSpecKind::Paths {
+                known: p.known,
+                estimates: p.estimates,
+                panels: p.panels,
+                band: p.band,
+                detections: p.detections,
+                zoom: p.zoom,
+            }
         }
-        PlotKind::Trend | PlotKind::Outcomes => {
+        PlotKind::Trend | PlotKind::Outcomes | PlotKind::Heatmap => {
             let x = p.x.unwrap_or(SweepKey::TurnRadius);
             let swept = |key: SweepKey| shown.iter().any(|&c| cells[c].value(key).is_some());
             if x.info().kind != ValueKind::Number || !swept(x) {
                 return Err(fail(&at("x"), format!("{x} is not a swept number in the cells this figure shows")));
+            }
+            if p.kind == PlotKind::Heatmap {
+                let kind = PlotSpecKind::Heatmap { x };
+                return Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind });
             }
             if p.kind == PlotKind::Outcomes {
                 return Ok(PlotSpec {

@@ -702,7 +702,8 @@ impl Serialize for SweepFile {
 #[serde(deny_unknown_fields)]
 pub struct PlotFile {
     /// `paths` (flown paths on the unjittered scene), `trend` (metric against a swept
-    /// key, mean with 95% CI) or `outcomes` (outcomes stacked against a swept key).
+    /// key, mean with 95% CI), `outcomes` (outcomes stacked against a swept key) or
+    /// `heatmap` (success rates, planner by swept key, a panel per sweep).
     pub kind: PlotKind,
     /// File name inside the output folder.
     pub file: String,
@@ -727,7 +728,15 @@ pub struct PlotFile {
     /// `clearance`).
     #[serde(default)]
     pub band: bool,
-    /// For `trend` and `outcomes`: the swept key on the x axis (default
+    /// For `paths`: draw each flight's detections (dots), the path planned at each
+    /// replan (thin) and number its estimates in order.
+    #[serde(default)]
+    pub detections: bool,
+    /// For `paths`: show only this window, `[[x0, y0], [x1, y1]]` in metres (default:
+    /// everything drawn).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zoom: Option<[[f64; 2]; 2]>,
+    /// For `trend`, `outcomes` and `heatmap`: the swept key on the x axis (default
     /// `turn_radius`).
     pub x: Option<SweepKey>,
     /// For `trend`: the metric on the y axis (default `flown_length`).
@@ -774,4 +783,7 @@ pub enum PlotKind {
     /// Each planner's outcomes (success, collision, timeout) stacked against a
     /// parameter, a panel per planner.
     Outcomes,
+    /// Success rates as a heat map: a row per planner, a column per value of a
+    /// parameter, a panel per sweep.
+    Heatmap,
 }

@@ -17,7 +17,7 @@ pub mod trend;
 pub use anim::{Animation, Frame, animation};
 pub use canvas::Geometry;
 pub use paths::{FlightDrawing, SceneDrawing, paths};
-pub use trend::{Distribution, Outcomes, Point, Series, TrendDrawing, ecdf, outcomes, trend};
+pub use trend::{Distribution, Heat, Outcomes, Point, Series, TrendDrawing, ecdf, heatmap, outcomes, trend};
 
 static FONT: Once = Once::new();
 
@@ -61,6 +61,16 @@ fn line(
     width: f64,
     px: canvas::Px,
 ) -> anyhow::Result<()> {
+    // Plotters pins points outside the axes to the frame, which would draw a false
+    // stroke along it (a zoomed figure): each run of points inside is drawn alone.
+    let (xs, ys) = (chart.x_range(), chart.y_range());
+    let inside = |p: &(f64, f64)| xs.contains(&p.0) && ys.contains(&p.1);
+    if !pts.iter().all(inside) {
+        for run in pts.split(|p| !inside(p)) {
+            line(chart, run, look, width, px)?;
+        }
+        return Ok(());
+    }
     if pts.len() < 2 {
         return Ok(());
     }

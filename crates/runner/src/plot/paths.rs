@@ -43,6 +43,8 @@ pub struct SceneDrawing<'a> {
     pub speed: f64,
     /// Shade each obstacle's band of this width (the planners' clearance), metres.
     pub band: Option<f64>,
+    /// Show only this window (lower left, upper right), metres.
+    pub zoom: Option<(DVec2, DVec2)>,
 }
 
 /// With moving obstacles, a paths figure draws them, and marks each flight, every so
@@ -219,6 +221,47 @@ where
     Ok(chart)
 }
 
+/// A polygon cut to the chart's axes (Sutherland-Hodgman): plotters would pin the
+/// vertices outside to the frame, which bends the shape (or draws a sliver along the
+/// edge for one entirely outside).
+pub(super) fn clip(chart: &Chart<'_, '_>, pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let (xs, ys) = (chart.x_range(), chart.y_range());
+    if pts.iter().all(|p| xs.contains(&p.0) && ys.contains(&p.1)) {
+        return pts;
+    }
+    // Each edge: its axis, where it is, and whether the inside is above it.
+    let edges = [(0, xs.start, true), (0, xs.end, false), (1, ys.start, true), (1, ys.end, false)];
+    let mut out = pts;
+    for (axis, at, above) in edges {
+        let keep = |p: (f64, f64)| {
+            let v = if axis == 0 { p.0 } else { p.1 };
+            if above { v >= at } else { v <= at }
+        };
+        let input = std::mem::take(&mut out);
+        for (i, &q) in input.iter().enumerate() {
+            let p = input[(i + input.len() - 1) % input.len()];
+            let cross = |p: (f64, f64), q: (f64, f64)| {
+                let (a, b) = if axis == 0 { (p.0, q.0) } else { (p.1, q.1) };
+                let t = (at - a) / (b - a);
+                (p.0 + (q.0 - p.0) * t, p.1 + (q.1 - p.1) * t)
+            };
+            match (keep(p), keep(q)) {
+                (true, true) => out.push(q),
+                (true, false) => out.push(cross(p, q)),
+                (false, true) => {
+                    out.push(cross(p, q));
+                    out.push(q);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
 /// The boundary points of an obstacle.
 fn footprint_points(o: &sensor::Obstacle) -> Vec<(f64, f64)> {
     match o.footprint() {
@@ -257,7 +300,10 @@ pub(super) fn draw_obstacles(
                 Footprint::Circle(k) => {
                     let grown = Circle { center: k.center, radius: k.radius + c };
                     chart
-                        .draw_series(std::iter::once(Polygon::new(circle_points(&grown, CIRCLE_POINTS), BAND.filled())))
+                        .draw_series(std::iter::once(Polygon::new(
+                            clip(chart, circle_points(&grown, CIRCLE_POINTS)),
+                            BAND.filled(),
+                        )))
                         .map_err(err)?;
                 }
                 Footprint::Polygon(p) => {
@@ -269,7 +315,10 @@ pub(super) fn draw_obstacles(
                             let q = a + (b - a) * (s as f64 / steps as f64);
                             let disc = Circle { center: q, radius: c };
                             chart
-                                .draw_series(std::iter::once(Polygon::new(circle_points(&disc, 24), BAND.filled())))
+                                .draw_series(std::iter::once(Polygon::new(
+                                    clip(chart, circle_points(&disc, 24)),
+                                    BAND.filled(),
+                                )))
                                 .map_err(err)?;
                         }
                     }
@@ -279,7 +328,7 @@ pub(super) fn draw_obstacles(
     }
     for i in 0..world.len() {
         let pts = footprint_points(&obstacle_then(world, sensor::ObstacleId(i as u32), t));
-        chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.filled()))).map_err(err)?;
+        chart.draw_series(std::iter::once(Polygon::new(clip(chart, pts), OBSTACLE.filled()))).map_err(err)?;
     }
     Ok(())
 }
@@ -330,7 +379,9 @@ fn draw_estimates(
 ) -> anyhow::Result<()> {
     for (i, c) in estimates.iter().enumerate() {
         let pts = circle_points(c, CIRCLE_POINTS);
-        chart.draw_series(std::iter::once(Polygon::new(pts.clone(), look.colour.mix(0.07).filled()))).map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(clip(chart, pts.clone()), look.colour.mix(0.07).filled())))
+            .map_err(err)?;
         let dashed = Look { dash: Dash::Dashed, ..look };
         super::line(chart, &pts, dashed, 2.0, px)?;
         if numbered {
@@ -347,7 +398,13 @@ fn draw_estimates(
 
 /// Start and goal as arrows, `span` the panel's extent in metres.
 pub(super) fn draw_poses(chart: &mut Chart<'_, '_>, scene: &SceneDrawing<'_>, span: f64, px: Px) -> anyhow::Result<()> {
+    let (xs, ys) = (chart.x_range(), chart.y_range());
     for (pose, name) in [(scene.start, "start"), (scene.goal, "goal")] {
+        // Outside a zoomed window a pose is not drawn (its label would sit on the
+        // frame).
+        if !(xs.contains(&pose.position.x) && ys.contains(&pose.position.y)) {
+            continue;
+        }
         let len = span * 0.04;
         let d = pose.direction();
         let tip = pose.position + len * d;
@@ -373,14 +430,9 @@ pub const REFERENCE: Look =
 /// A flight's own layers: planned paths (thin), detections (dots), the flown path and
 /// the collision point (a cross). Returns the flown path's pixels.
 fn draw_flight(chart: &mut Chart<'_, '_>, f: &FlightDrawing, span: f64, px: Px) -> anyhow::Result<Vec<(i32, i32)>> {
-    let thin = Look { dash: Dash::Solid, ..f.look };
+    let thin = Look { dash: Dash::Solid, colour: canvas::pale(f.look.colour, 0.45), ..f.look };
     for plan in &f.plans {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                path_points(plan),
-                stroke(canvas::pale(thin.colour, 0.45), px.stroke(1.0)),
-            )))
-            .map_err(err)?;
+        super::line(chart, &path_points(plan), thin, 1.0, px)?;
     }
     if !f.detections.is_empty() {
         let dot = RGBColor(20, 20, 20);
@@ -456,15 +508,17 @@ pub fn paths(
     flights: &[FlightDrawing],
     panels: bool,
 ) -> anyhow::Result<Geometry> {
-    let (lo, hi) = bounds(
-        scene,
-        flights.iter().map(|f| &f.path).chain(flights.iter().flat_map(|f| f.plans.iter())),
-        flights.iter().flat_map(|f| f.estimates.iter()),
-    );
+    let (lo, hi) = scene.zoom.unwrap_or_else(|| {
+        bounds(
+            scene,
+            flights.iter().map(|f| &f.path).chain(flights.iter().flat_map(|f| f.plans.iter())),
+            flights.iter().flat_map(|f| f.estimates.iter()),
+        )
+    });
     let panels = panels && flights.len() > 1;
     let aspect = (hi.y - lo.y) / (hi.x - lo.x).max(1e-9);
     // Wide fields stack their panels; others sit two or three abreast.
-    let columns = if !panels || aspect < 0.3 {
+    let columns = if !panels || aspect < 0.3 || (flights.len() <= 2 && aspect < 0.7) {
         1
     } else if aspect < 0.8 {
         2
@@ -510,8 +564,13 @@ pub fn paths(
                 super::line(&mut chart, &path_points(k), REFERENCE, 2.5, px)?;
             }
             let span = (hi - lo).max_element();
+            let frame = *geometry.plots.last().unwrap_or(&[0, 0, 0, 0]);
             for f in group {
-                geometry.marks.extend(draw_flight(&mut chart, f, span, px)?);
+                let marks = draw_flight(&mut chart, f, span, px)?;
+                // A zoomed figure cuts its paths at the frame: only what is inside counts.
+                geometry.marks.extend(marks.into_iter().filter(|&(x, y)| {
+                    scene.zoom.is_none() || (x >= frame[0] && x <= frame[2] && y >= frame[1] && y <= frame[3])
+                }));
             }
             draw_poses(&mut chart, scene, span, px)?;
         }
@@ -536,6 +595,27 @@ pub(super) fn measure(title: &str, legend: &[Entry]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn polygons_are_cut_at_the_frame_not_pinned_to_it() {
+        crate::plot::register_font();
+        let mut buf = vec![255u8; 400 * 300 * 3];
+        let area = BitMapBackend::with_buffer(&mut buf, (400, 300)).into_drawing_area();
+        let chart = ChartBuilder::on(&area).build_cartesian_2d(0.0..10.0, 0.0..10.0).unwrap();
+        // A square straddling the right edge keeps its inside half.
+        let cut = clip(&chart, vec![(8.0, 2.0), (12.0, 2.0), (12.0, 4.0), (8.0, 4.0)]);
+        assert!(cut.iter().all(|p| p.0 <= 10.0 && p.0 >= 8.0), "{cut:?}");
+        let area_of = |p: &[(f64, f64)]| {
+            (0..p.len()).map(|i| p[i].0 * p[(i + 1) % p.len()].1 - p[(i + 1) % p.len()].0 * p[i].1).sum::<f64>().abs()
+                / 2.0
+        };
+        assert!((area_of(&cut) - 4.0).abs() < 1e-9, "{}", area_of(&cut));
+        // One wholly outside vanishes.
+        assert!(clip(&chart, vec![(11.0, 1.0), (12.0, 1.0), (12.0, 2.0)]).is_empty());
+        // One inside is untouched.
+        let inside = vec![(1.0, 1.0), (2.0, 1.0), (2.0, 2.0)];
+        assert_eq!(clip(&chart, inside.clone()), inside);
+    }
 
     #[test]
     fn a_scene_chart_has_one_scale_on_both_axes() {

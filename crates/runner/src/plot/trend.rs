@@ -103,15 +103,16 @@ fn framed(
     file: &FsPath,
     title: &str,
     entries: &[Entry],
+    panel: f64,
     body: impl FnOnce(&Area<'_>, Px) -> anyhow::Result<(canvas::Rect, Vec<(i32, i32)>)>,
 ) -> anyhow::Result<Geometry> {
     let probe = super::paths::measure(title, entries);
-    let height = (probe.0 + PANEL + probe.1 + 6.0).ceil() as u32;
+    let height = (probe.0 + panel + probe.1 + 6.0).ceil() as u32;
     canvas::png(file, (WIDTH, height), |root, px| {
         let (top, rest) = root.split_vertically(px.n(probe.0));
         canvas::draw_title(&top, title, px)?;
-        let (panel, below) = rest.split_vertically(px.n(PANEL));
-        let (plot, marks) = body(&panel, px)?;
+        let (area, below) = rest.split_vertically(px.n(panel));
+        let (plot, marks) = body(&area, px)?;
         let legend = canvas::draw_legend(&below, entries, px)?;
         Ok(Geometry { plots: vec![plot], legend, marks, entries: canvas::entry_colours(entries) })
     })
@@ -235,7 +236,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     let step = (xb - xa) * 0.012;
     let count = series.len();
     let offset = move |i: usize| if count > 1 { (i as f64 - (count - 1) as f64 / 2.0) * step } else { 0.0 };
-    framed(file, &drawing.title, &entries, |panel, px| {
+    framed(file, &drawing.title, &entries, PANEL, |panel, px| {
         let mut chart = chart(panel, ((xa, xb), (ya, yb)), (&drawing.x_label, &drawing.y_label), px)?;
         let mut marks = Vec::new();
         let cap = (xb - xa) * 0.006;
@@ -363,7 +364,7 @@ pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[Distribution]) -> a
     if !none.is_empty() {
         entries.push(Entry::new(format!("no successful episode: {}", none.join("; ")), Sample::Text));
     }
-    framed(file, &drawing.title, &entries, |panel, px| {
+    framed(file, &drawing.title, &entries, PANEL, |panel, px| {
         let mut chart = chart(panel, ((x0, x_max), (-0.03, 1.03)), (&drawing.x_label, &drawing.y_label), px)?;
         let mut marks = Vec::new();
         for d in &drawn {
@@ -415,7 +416,7 @@ pub fn outcomes(
         xs.dedup();
         xs
     };
-    framed(file, &drawing.title, &entries, |panel, px| {
+    framed(file, &drawing.title, &entries, PANEL, |panel, px| {
         let columns = planners.len().clamp(1, 4);
         let rows = planners.len().div_ceil(columns).max(1);
         let cells = panel.split_evenly((rows, columns));
@@ -476,6 +477,130 @@ pub fn outcomes(
                 }
                 marks.push(chart.backend_coord(&(i, 1.0)));
                 marks.push(chart.backend_coord(&(i, 0.0)));
+            }
+            plots.push(plot_rect(&chart));
+        }
+        let first = plots.first().copied().unwrap_or_default();
+        let union = plots.iter().fold(first, |a, b| [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]);
+        Ok((union, marks))
+    })
+}
+
+/// One panel of a heat map: a planner a row, a setting a column, each cell its
+/// (successes, episodes).
+#[derive(Debug, Clone)]
+pub struct Heat {
+    /// The panel's heading.
+    pub title: String,
+    /// The settings, left to right.
+    pub columns: Vec<f64>,
+    /// Each planner's cells, top to bottom.
+    pub rows: Vec<(String, Vec<Cell>)>,
+}
+
+/// A heat map cell: (successes, episodes), `None` where the setting was not run.
+pub type Cell = Option<(u64, u64)>;
+
+/// A success rate's colour: pale for 0, dark blue for 1 (ColorBrewer's Blues).
+fn rate_colour(rate: f64) -> RGBColor {
+    let (a, b) = ((247.0, 251.0, 255.0), (8.0, 48.0, 107.0));
+    let t = rate.clamp(0.0, 1.0);
+    let mix = |x: f64, y: f64| (x + (y - x) * t).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Draws success rates as heat maps into `file` (PNG): a panel per encounter (or any
+/// grouping), a row per planner, a column per setting, each cell shaded by its rate
+/// and printing it; a cell not run is left blank.
+///
+/// # Errors
+/// A drawing or file error.
+pub fn heatmap(file: &FsPath, drawing: &TrendDrawing, panels: &[Heat]) -> anyhow::Result<Geometry> {
+    let mut entries: Vec<Entry> =
+        [0.0, 0.25, 0.5, 0.75, 1.0].iter().map(|r| Entry::new(format!("{r}"), Sample::Fill(rate_colour(*r)))).collect();
+    let counts: Vec<u64> =
+        panels.iter().flat_map(|p| p.rows.iter().flat_map(|r| r.1.iter().flatten().map(|c| c.1))).collect();
+    let (lo, hi) = (counts.iter().min().copied().unwrap_or(0), counts.iter().max().copied().unwrap_or(0));
+    let basis = if lo == hi { format!("n = {lo} episodes a cell") } else { format!("n = {lo}-{hi} episodes a cell") };
+    entries.push(Entry::new(format!("{}; {basis}", drawing.note), Sample::Text));
+    // A row of cells 30 pixels high, a heading and an axis per panel.
+    let heights: Vec<f64> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, h)| h.rows.len() as f64 * 30.0 + 26.0 + if i + 1 == panels.len() { 56.0 } else { 30.0 })
+        .collect();
+    framed(file, &drawing.title, &entries, heights.iter().sum(), |panel, px| {
+        let mut parts = Vec::new();
+        let mut rest = panel.clone();
+        for h in &heights {
+            let (a, b) = rest.split_vertically(px.n(*h));
+            parts.push(a);
+            rest = b;
+        }
+        let mut plots = Vec::new();
+        let mut marks = Vec::new();
+        for (area, heat) in parts.iter().zip(panels) {
+            let (head, body) = area.split_vertically(px.n(26.0));
+            head.draw(&Text::new(heat.title.clone(), (px.n(230.0), px.n(4.0)), px.font(canvas::LEGEND)))
+                .map_err(err)?;
+            let (k, rows) = (heat.columns.len().max(1) as f64, heat.rows.len().max(1) as f64);
+            let mut chart = ChartBuilder::on(&body)
+                .margin_right(px.n(10.0))
+                .x_label_area_size(px.n(if std::ptr::eq(heat, panels.last().unwrap_or(heat)) { 56.0 } else { 26.0 }))
+                .y_label_area_size(px.n(220.0))
+                .build_cartesian_2d(-0.5..k - 0.5, -0.5..rows - 0.5)
+                .map_err(err)?;
+            let columns: Vec<String> = heat.columns.iter().map(|x| tick(*x)).collect();
+            let names: Vec<String> = heat.rows.iter().map(|r| r.0.clone()).collect();
+            let last = std::ptr::eq(heat, panels.last().unwrap_or(heat));
+            let label = |labels: &[String], v: f64| {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            };
+            let x_text = |v: &f64| label(&columns, *v);
+            // Top to bottom: row 0 at the top.
+            let y_text = |v: &f64| label(&names, rows - 1.0 - *v);
+            let mut mesh = chart.configure_mesh();
+            mesh.disable_mesh()
+                .x_labels(heat.columns.len())
+                .y_labels(heat.rows.len())
+                .x_label_formatter(&x_text)
+                .y_label_formatter(&y_text)
+                .label_style(px.font(canvas::NOTE + 1.0));
+            if last {
+                mesh.x_desc(&drawing.x_label).axis_desc_style(px.font(canvas::AXIS));
+            }
+            mesh.draw().map_err(err)?;
+            for (r, (_, cells)) in heat.rows.iter().enumerate() {
+                let y = rows - 1.0 - r as f64;
+                for (c, cell) in cells.iter().enumerate() {
+                    let Some((successes, count)) = *cell else { continue };
+                    let rate = if count == 0 { f64::NAN } else { successes as f64 / count as f64 };
+                    let x = c as f64;
+                    let fill = if rate.is_finite() { rate_colour(rate) } else { WHITE };
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(x - 0.48, y - 0.45), (x + 0.48, y + 0.45)],
+                            fill.filled(),
+                        )))
+                        .map_err(err)?;
+                    let ink = if rate > 0.55 { WHITE } else { BLACK };
+                    let text = if rate.is_finite() { format!("{rate:.2}") } else { "-".into() };
+                    let at = chart.backend_coord(&(x, y));
+                    let font = px.font(canvas::NOTE).color(&ink);
+                    let (bx, by) = chart.plotting_area().get_base_pixel();
+                    let w = chart.plotting_area().estimate_text_size(&text, &font).map_or(0, |(w, _)| w as i32);
+                    chart
+                        .plotting_area()
+                        .strip_coord_spec()
+                        .draw(&Text::new(text, (at.0 - bx - w / 2, at.1 - by - px.n(canvas::NOTE * 0.5)), font))
+                        .map_err(err)?;
+                    marks.push(at);
+                }
             }
             plots.push(plot_rect(&chart));
         }

@@ -77,6 +77,9 @@ fn the_report_embeds_every_figure_and_a_replay_per_failure() {
         "outcomes.png",
         "field.png",
         "panels.png",
+        "radii.png",
+        "heat.png",
+        "zoom.png",
         "comparison_ratio_ecdf.png",
     ] {
         assert!(html.contains(&format!("alt=\"{png}\"")), "{png} is not in the report");
