@@ -154,6 +154,98 @@ th{background:#eee;cursor:pointer;position:sticky;top:0}th.asc::after{content:' 
 td:nth-child(-n+5){text-align:left}figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}\
 figcaption{font-size:13px;color:#555}.wide{overflow-x:auto}code{font-size:12px}";
 
+/// Which experiment a generated block of `docs/results.md` speaks of (its name as
+/// `scripts/results_page.py` writes it): `claims` covers the paper's figure
+/// experiments.
+fn block_experiments(block: &str) -> &'static [&'static str] {
+    match block {
+        "claims" => &["fig6", "fig6_small", "fig6_r12", "fig7", "fig8", "growth", "growth_dense", "sweep"],
+        b if b.starts_with("compare-") => &["compare"],
+        b if b.starts_with("fixed-wing") => &["compare_fixed_wing"],
+        "forest" => &["forest"],
+        "moving-circle" => &["moving"],
+        "moving-rectangle" => &["moving_rectangle"],
+        "traffic" => &["traffic"],
+        _ => &[],
+    }
+}
+
+/// Markdown's inline `code` and **bold** as HTML, the rest escaped.
+fn inline(text: &str) -> String {
+    let mut out = String::new();
+    let (mut code, mut bold) = (false, false);
+    let mut rest = text;
+    while let Some(c) = rest.chars().next() {
+        if rest.starts_with("**") {
+            out.push_str(if bold { "</b>" } else { "<b>" });
+            bold = !bold;
+            rest = &rest[2..];
+            continue;
+        }
+        if c == '`' {
+            out.push_str(if code { "</code>" } else { "<code>" });
+            code = !code;
+        } else {
+            out.push_str(&escape(&c.to_string()));
+        }
+        rest = &rest[c.len_utf8()..];
+    }
+    out
+}
+
+/// The generated blocks of the results page that speak of `experiment`, as HTML:
+/// tables as tables, other lines as paragraphs.
+fn page_blocks(page: &str, experiment: &str) -> String {
+    let mut html = String::new();
+    let mut current: Option<String> = None;
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let flush = |rows: &mut Vec<Vec<String>>, html: &mut String| {
+        if rows.is_empty() {
+            return;
+        }
+        html.push_str("<table>");
+        for (i, r) in rows.iter().enumerate() {
+            let tag = if i == 0 { "th" } else { "td" };
+            html.push_str("<tr>");
+            for cell in r {
+                let _ = write!(html, "<{tag} style=\"text-align:left;white-space:normal\">{}</{tag}>", inline(cell));
+            }
+            html.push_str("</tr>");
+        }
+        html.push_str("</table>\n");
+        rows.clear();
+    };
+    for line in page.lines() {
+        if let Some(rest) = line.strip_prefix("<!-- generated: ") {
+            current = rest.split_once('(').and_then(|(_, r)| r.split_once(')')).map(|(name, _)| name.to_string());
+            continue;
+        }
+        if line.starts_with("<!-- end generated") {
+            flush(&mut rows, &mut html);
+            current = None;
+            continue;
+        }
+        let Some(block) = &current else { continue };
+        if !block_experiments(block).contains(&experiment) {
+            continue;
+        }
+        let t = line.trim();
+        if t.starts_with('|') {
+            if t.trim_matches(|c| c == '|' || c == '-' || c == ' ' || c == ':').is_empty() {
+                continue;
+            }
+            rows.push(t.trim_matches('|').split(" | ").map(|c| c.trim().to_string()).collect());
+        } else {
+            flush(&mut rows, &mut html);
+            if !t.is_empty() {
+                let _ = writeln!(html, "<p>{}</p>", inline(t));
+            }
+        }
+    }
+    flush(&mut rows, &mut html);
+    html
+}
+
 /// Sorts a table by a clicked header: numbers as numbers, text as text, ascending then
 /// descending.
 const SCRIPT: &str = r#"
@@ -183,6 +275,14 @@ document.querySelectorAll('table.sortable th').forEach(th => th.addEventListener
 /// # Errors
 /// A file that cannot be read or written.
 pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> anyhow::Result<PathBuf> {
+    // The results page of the checkout the folder (or else the experiment file) is in,
+    // if there is one.
+    let root_of = |p: &Path| p.parent().and_then(Path::parent).map(|root| root.join("docs/results.md"));
+    let page = [root_of(dir), root_of(experiment_file)]
+        .into_iter()
+        .flatten()
+        .find_map(|p| std::fs::read_to_string(p).ok())
+        .unwrap_or_default();
     let manifest: serde_json::Value = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
@@ -217,6 +317,13 @@ pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> any
         let _ = write!(
             html,
             "<h2>Each planner over every cell</h2>\n<p>From <code>comparison.csv</code>: outcome rates with 95% Wilson intervals, the median and 90th percentile of the length ratio to the shorter reference (successful episodes), mean replans.</p>\n<div class=\"wide\">{t}</div>\n"
+        );
+    }
+    let claims = page_blocks(&page, &experiment.file.name);
+    if !claims.is_empty() {
+        let _ = write!(
+            html,
+            "<h2>What the results page says</h2>\n<p>The tables <code>docs/results.md</code> generates from these results (<code>scripts/results_page.py</code>).</p>\n<div class=\"wide\">{claims}</div>\n"
         );
     }
     html.push_str("<h2>Figures</h2>\n");
@@ -302,6 +409,15 @@ mod tests {
         assert_eq!(shown_number("-0.0000001"), "0");
         assert_eq!(shown_number("online"), "online");
         assert_eq!(shown_number("turn_radius=3;field_count=32"), "turn_radius=3;field_count=32");
+    }
+
+    #[test]
+    fn the_results_pages_blocks_of_an_experiment_become_tables() {
+        let page = "intro\n<!-- generated: python3 scripts/results_page.py (forest); edit -->\n| a | b |\n|---|---|\n| `x` | **yes** |\n<!-- end generated -->\n<!-- generated: x (traffic); y -->\n| c |\n<!-- end generated -->\n";
+        let html = page_blocks(page, "forest");
+        assert!(html.contains("<th") && html.contains("<code>x</code>") && html.contains("<b>yes</b>"), "{html}");
+        assert!(!html.contains(">c<") && !html.contains("intro"), "{html}");
+        assert!(page_blocks(page, "fig6").is_empty());
     }
 
     #[test]

@@ -222,16 +222,21 @@ pub fn draw_title(area: &Area<'_>, title: &str, px: Px) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The legend's layout in an area `width` device pixels wide: (columns, column width,
-/// rows) of the entries with a sample, every column as wide as the widest; notes
+/// The legend's layout in an area `width` device pixels wide: the most columns (filled
+/// top to bottom) whose widths, each its widest entry's, fit; and the rows. Notes
 /// (entries without a sample) follow, a line each, across the whole width.
-fn legend_grid(area: &Area<'_>, entries: &[&Entry], px: Px, width: i32) -> (usize, i32, usize) {
+fn legend_grid(area: &Area<'_>, entries: &[&Entry], px: Px, width: i32) -> (Vec<i32>, usize) {
     let font = px.font(LEGEND);
-    let widest = entries.iter().map(|e| text_width(area, &e.label, &font)).max().unwrap_or(0);
-    let column = widest + px.n(SAMPLE_W + 30.0);
-    let columns = ((width - px.n(20.0)) / column.max(1)).clamp(1, entries.len().max(1) as i32) as usize;
-    let rows = entries.len().div_ceil(columns);
-    (columns, column, rows)
+    let widths: Vec<i32> = entries.iter().map(|e| text_width(area, &e.label, &font) + px.n(SAMPLE_W + 30.0)).collect();
+    let room = width - px.n(20.0);
+    for columns in (1..=entries.len().max(1)).rev() {
+        let rows = entries.len().div_ceil(columns);
+        let column: Vec<i32> = widths.chunks(rows.max(1)).map(|c| c.iter().copied().max().unwrap_or(0)).collect();
+        if columns == 1 || column.iter().sum::<i32>() <= room {
+            return (column, rows);
+        }
+    }
+    (vec![0], 0)
 }
 
 /// The entries with a sample, and the notes.
@@ -245,7 +250,7 @@ pub fn legend_height(area: &Area<'_>, entries: &[Entry], px: Px) -> f64 {
         return 0.0;
     }
     let (grid, notes) = split(entries);
-    let (_, _, rows) = legend_grid(area, &grid, px, area.dim_in_pixel().0 as i32);
+    let (_, rows) = legend_grid(area, &grid, px, area.dim_in_pixel().0 as i32);
     (rows + notes.len()) as f64 * ROW_H + 16.0
 }
 
@@ -260,13 +265,13 @@ pub fn draw_legend(area: &Area<'_>, entries: &[Entry], px: Px) -> anyhow::Result
     }
     let (w, _) = area.dim_in_pixel();
     let (grid, notes) = split(entries);
-    let (columns, column, rows) = legend_grid(area, &grid, px, w as i32);
-    let used = columns as i32 * column;
+    let (columns, rows) = legend_grid(area, &grid, px, w as i32);
+    let used: i32 = columns.iter().sum();
     let left = ((w as i32 - used) / 2).max(0);
     let font = px.font(LEGEND);
     for (i, e) in grid.iter().enumerate() {
-        let (c, r) = (i / rows, i % rows);
-        let x = left + c as i32 * column;
+        let (c, r) = (i / rows.max(1), i % rows.max(1));
+        let x = left + columns[..c].iter().sum::<i32>();
         let y = px.n(8.0 + (r as f64 + 0.5) * ROW_H);
         draw_sample(area, e.sample, (x, y), px)?;
         let at = (x + px.n(SAMPLE_W + 8.0), y - px.n(LEGEND * 0.55));
