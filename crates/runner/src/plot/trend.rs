@@ -285,16 +285,17 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
                 canvas::draw_marker(chart.plotting_area(), (x, p.value), look, px.n(6.0), px)?;
                 marks.push(chart.backend_coord(&(x, p.value)));
                 // A point on clearly fewer episodes than the series' most prints its
-                // count.
+                // count, under its bar (under the point when it has none).
                 if p.n < MIN_BASIS || (p.n as f64) < 0.9 * most as f64 {
-                    note(&chart, (x, p.value), &format!("n={}", p.n), s.look.colour, px)?;
+                    let low = if p.n >= MIN_BASIS && p.lo.is_finite() { clip(p.lo) } else { p.value };
+                    note(&chart, (x, low), &format!("n={}", p.n), s.look.colour, true, px)?;
                 }
             }
             // Settings measured but with nothing to draw (no successful episode):
             // said at the bottom of the frame, not left blank.
             if !pts.is_empty() {
                 for p in s.points.iter().filter(|p| p.n == 0) {
-                    note(&chart, (p.x + shift, ya), "n=0", s.look.colour, px)?;
+                    note(&chart, (p.x + shift, ya), "n=0", s.look.colour, false, px)?;
                 }
             }
         }
@@ -302,18 +303,26 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     })
 }
 
-/// A small note in `colour` just right of and above a data point.
-fn note(chart: &Chart<'_, '_>, at: (f64, f64), text: &str, colour: RGBColor, px: Px) -> anyhow::Result<()> {
+/// A small note in `colour` under a data point (`under`), or just right of and above it.
+fn note(
+    chart: &Chart<'_, '_>,
+    at: (f64, f64),
+    text: &str,
+    colour: RGBColor,
+    under: bool,
+    px: Px,
+) -> anyhow::Result<()> {
     let font = px.font(canvas::NOTE).color(&colour);
     let p = chart.backend_coord(&at);
     let area = chart.plotting_area();
     let (bx, by) = area.get_base_pixel();
     let width = area.estimate_text_size(text, &font).map_or(0, |(w, _)| w as i32);
     let (right, _) = area.dim_in_pixel();
-    // Right of the point, or left of it where the frame would cut it.
-    let x =
-        if p.0 - bx + px.n(7.0) + width > right as i32 { p.0 - bx - px.n(7.0) - width } else { p.0 - bx + px.n(7.0) };
-    let at = (x, p.1 - by - px.n(canvas::NOTE + 4.0));
+    // Centred under the point, or right of it and above; kept inside the frame.
+    let x = if under { p.0 - bx - width / 2 } else { p.0 - bx + px.n(7.0) };
+    let x = x.clamp(0, (right as i32 - width).max(0));
+    let y = if under { p.1 - by + px.n(6.0) } else { p.1 - by - px.n(canvas::NOTE + 4.0) };
+    let at = (x, y);
     area.strip_coord_spec().draw(&Text::new(text.to_string(), at, font)).map_err(err)
 }
 
