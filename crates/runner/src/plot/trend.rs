@@ -639,6 +639,35 @@ mod tests {
     }
 
     #[test]
+    fn no_interval_leaves_its_quantitys_range() {
+        // A count whose mean +- CI reaches -3.5 (growth_dense_replans.png did): the bar
+        // stops at 0, and nothing is drawn below the pixel of 0.
+        let dir = tempfile::tempdir().unwrap();
+        let look = super::super::style::planner("online");
+        let points = vec![
+            Point { x: 1.0, value: 1.0, lo: -3.5, hi: 5.5, n: 50 },
+            Point { x: 2.0, value: 2.0, lo: 1.0, hi: 3.0, n: 50 },
+        ];
+        let series = [Series { label: "online".into(), look, points }];
+        let drawing = TrendDrawing {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "replans".into(),
+            note: String::new(),
+            y_bounds: (Some(0.0), None),
+        };
+        let g = trend(&dir.path().join("t.png"), &drawing, &series).unwrap();
+        let [_, top, _, bottom] = g.plots[0];
+        let (lo, hi) = y_range(0.0, 5.5, (Some(0.0), None));
+        let zero = f64::from(top) + (hi - 0.0) / (hi - lo) * f64::from(bottom - 1 - top);
+        for &(_, y) in &g.marks {
+            assert!(f64::from(y) <= zero + 1.5, "a mark at y = {y} px, below 0 at {zero:.1} px");
+        }
+        // The clipped bar's end is at 0.
+        assert!(g.marks.iter().any(|&(_, y)| (f64::from(y) - zero).abs() <= 1.5));
+    }
+
+    #[test]
     fn a_setting_left_out_breaks_the_line() {
         // The overtaking sweep: 0, 0.5, 1, 1.5, then 3 m/s.
         let limit = gap_limit(&[0.0, 0.5, 1.0, 1.5, 3.0]);
