@@ -327,8 +327,17 @@ pub(super) fn draw_obstacles(
         }
     }
     for i in 0..world.len() {
-        let pts = footprint_points(&obstacle_then(world, sensor::ObstacleId(i as u32), t));
-        chart.draw_series(std::iter::once(Polygon::new(clip(chart, pts), OBSTACLE.filled()))).map_err(err)?;
+        let pts = clip(chart, footprint_points(&obstacle_then(world, sensor::ObstacleId(i as u32), t)));
+        if pts.is_empty() {
+            continue;
+        }
+        // Plotters fills a polygon's rows half-open (its last row left out) and its
+        // columns closed: a disc came out a pixel short. The outline, one device pixel
+        // in the same grey, puts the row back.
+        let mut outline = pts.clone();
+        outline.push(pts[0]);
+        chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.filled()))).map_err(err)?;
+        chart.draw_series(std::iter::once(PathElement::new(outline, stroke(OBSTACLE, 1)))).map_err(err)?;
     }
     Ok(())
 }

@@ -185,6 +185,59 @@ fn grey_components(frame: &[u8], w: usize, h: usize) -> Vec<Vec<(usize, usize)>>
     out
 }
 
+/// Fits `u x^2 + v y^2 + w x + z y = 1` (an axis-aligned ellipse) to the outline of a
+/// pixel blob by least squares and returns sqrt(v / u): the ratio of its horizontal to
+/// its vertical semi-axis.
+fn ellipse_aspect(pixels: &[(usize, usize)]) -> f64 {
+    use std::collections::BTreeMap;
+    let mut rows: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+    let mut cols: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+    for &(x, y) in pixels {
+        let r = rows.entry(y).or_insert((x, x));
+        *r = (r.0.min(x), r.1.max(x));
+        let c = cols.entry(x).or_insert((y, y));
+        *c = (c.0.min(y), c.1.max(y));
+    }
+    // Outer pixel edges: a run from x0 to x1 covers [x0, x1 + 1).
+    let mut outline: Vec<(f64, f64)> = Vec::new();
+    for (&y, &(a, b)) in &rows {
+        outline.push((a as f64, y as f64 + 0.5));
+        outline.push((b as f64 + 1.0, y as f64 + 0.5));
+    }
+    for (&x, &(a, b)) in &cols {
+        outline.push((x as f64 + 0.5, a as f64));
+        outline.push((x as f64 + 0.5, b as f64 + 1.0));
+    }
+    // Centred, for conditioning.
+    let n = outline.len() as f64;
+    let (mx, my) = (outline.iter().map(|p| p.0).sum::<f64>() / n, outline.iter().map(|p| p.1).sum::<f64>() / n);
+    let mut m = [[0.0f64; 5]; 4];
+    for &(x, y) in &outline {
+        let row = [(x - mx).powi(2), (y - my).powi(2), x - mx, y - my];
+        for i in 0..4 {
+            for j in 0..4 {
+                m[i][j] += row[i] * row[j];
+            }
+            m[i][4] += row[i];
+        }
+    }
+    // Gauss-Jordan on the 4 x 4 normal equations.
+    for c in 0..4 {
+        let p = (c..4).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs())).unwrap();
+        m.swap(c, p);
+        for r in 0..4 {
+            if r != c {
+                let f = m[r][c] / m[c][c];
+                for k in c..5 {
+                    m[r][k] -= f * m[c][k];
+                }
+            }
+        }
+    }
+    let (u, v) = (m[0][4] / m[0][0], m[1][4] / m[1][1]);
+    (v / u).sqrt()
+}
+
 #[test]
 fn the_readme_gif_is_at_equal_scale_small_and_has_a_legend() {
     // The issue: the showcase GIF was 6-7% taller than wide, 3.2 MB, with no legend.
@@ -216,18 +269,15 @@ fn the_readme_gif_is_at_equal_scale_small_and_has_a_legend() {
             continue;
         }
         assert!((0.7..0.85).contains(&fill), "a grey part filling {fill} of its box");
-        // A disc's pixels spread equally along x and y: the ratio of the spreads is
-        // the vertical over the horizontal scale, to well under a pixel.
-        let (mx, my) = (p.iter().map(|q| q.0 as f64).sum::<f64>() / n, p.iter().map(|q| q.1 as f64).sum::<f64>() / n);
-        let vx = p.iter().map(|q| (q.0 as f64 - mx).powi(2)).sum::<f64>() / n;
-        let vy = p.iter().map(|q| (q.1 as f64 - my).powi(2)).sum::<f64>() / n;
-        let aspect = (vy / vx).sqrt();
-        // The box to the pixel; the spreads within 2% (a filled polygon's rows at the
-        // poles are rasterized short; the exact scale is asserted from the chart's
-        // mapping in the plot module's tests).
         let (bw, bh) = (x1 - x0 + 1, y1 - y0 + 1);
         assert!(bw.abs_diff(bh) <= 1 && bw >= 30, "a disc {bw}x{bh} px");
-        assert!((aspect - 1.0).abs() < 0.02, "a disc {bw}x{bh} px: spread ratio {aspect}");
+        // The disc's outline (each row's and column's end pixels, at their outer
+        // edges) fitted by an axis-aligned ellipse, u (x - a)^2 + v (y - b)^2 = 1:
+        // sqrt(v / u) is the horizontal over the vertical scale, to a fraction of a
+        // pixel over the whole outline.
+        let aspect = ellipse_aspect(p);
+        assert!((aspect - 1.0).abs() < 0.01, "a disc {bw}x{bh} px: x/y scale {aspect}");
+        println!("disc {bw}x{bh} px: x/y scale {aspect:.4}");
         discs += 1;
     }
     assert_eq!(discs, 3, "fig8 has three discs");
