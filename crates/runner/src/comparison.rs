@@ -57,9 +57,16 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
     }
     let read = |name: &str| csv::Reader::from_path(dir.join(name)).with_context(|| format!("cannot read {name}"));
     let records: Vec<EpisodeRecord> = read("episodes.csv")?.deserialize().collect::<Result<_, _>>()?;
-    let timing: Vec<TimingRecord> = read("timing.csv")?.deserialize().collect::<Result<_, _>>()?;
+    // timing.csv is not committed: a results folder from a clone has none, and its
+    // comparison is drawn without the timing table and figure.
+    let timed = dir.join("timing.csv").is_file();
+    let timing: Vec<TimingRecord> =
+        if timed { read("timing.csv")?.deserialize().collect::<Result<_, _>>()? } else { Vec::new() };
     let names = experiment.planner_names();
     let rows = accumulate(experiment, &names, &records, &timing);
+    if timed {
+        timing_figure(experiment, &names, &rows, &dir.join("comparison_timing.png"))?;
+    }
     let mut table = csv::Writer::from_writer(Vec::new());
     let mut times = csv::Writer::from_writer(Vec::new());
     table.write_record(HEADER)?;
@@ -102,9 +109,123 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
         y_label: "fraction of all episodes: success at or below".into(),
         note: String::new(),
         y_bounds: (Some(0.0), Some(1.0)),
+        y_log: false,
+        point_counts: true,
     };
     crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions)?;
+    clearance_figure(experiment, &names, &records, &dir.join("comparison_clearance_ecdf.png"))?;
+    if !timed {
+        return Ok(());
+    }
     crate::output::write(&dir.join("comparison_timing.csv"), &times.into_inner().context("timing buffer")?)
+}
+
+/// `comparison_clearance_ecdf.png`: each planner's smallest clearance to any obstacle
+/// over every episode (a collision is 0), as an ECDF from 0.
+fn clearance_figure(
+    experiment: &Experiment,
+    names: &[String],
+    records: &[EpisodeRecord],
+    file: &Path,
+) -> anyhow::Result<()> {
+    let series: Vec<crate::plot::Distribution> = names
+        .iter()
+        .map(|name| {
+            let mut values: Vec<f64> = records
+                .iter()
+                .filter(|r| r.planner == *name)
+                .map(|r| r.min_clearance.0)
+                .filter(|v| v.is_finite())
+                .collect();
+            values.sort_by(f64::total_cmp);
+            let episodes = values.len() as u64;
+            crate::plot::Distribution { label: name.clone(), look: crate::plot::style::planner(name), values, episodes }
+        })
+        .collect();
+    let drawing = crate::plot::TrendDrawing {
+        title: format!(
+            "{}: the smallest clearance each episode kept to any obstacle (every episode)",
+            experiment.file.name
+        ),
+        x_label: "minimum clearance (m)".into(),
+        y_label: "fraction of episodes at or below".into(),
+        note: String::new(),
+        y_bounds: (Some(0.0), Some(1.0)),
+        y_log: false,
+        point_counts: true,
+    };
+    let axis = crate::plot::EcdfAxis { start: 0.0, cap: f64::INFINITY, counted: "" };
+    crate::plot::ecdf_on(file, &drawing, &series, axis).map(|_| ())
+}
+
+/// The swept number with the most values among the cells (the figure's x axis;
+/// `None` when no number is swept).
+fn widest_key(experiment: &Experiment) -> Option<crate::keys::SweepKey> {
+    let mut best: Option<(usize, crate::keys::SweepKey)> = None;
+    for cell in &experiment.cells {
+        for (key, _) in &cell.set {
+            let mut values: Vec<u64> = experiment
+                .cells
+                .iter()
+                .filter_map(|c| c.value(*key).and_then(|v| v.number()))
+                .map(f64::to_bits)
+                .collect();
+            values.sort_unstable();
+            values.dedup();
+            if values.len() > 1 && best.is_none_or(|(n, _)| values.len() > n) {
+                best = Some((values.len(), *key));
+            }
+        }
+    }
+    best.map(|(_, k)| k)
+}
+
+/// `comparison_timing.png` (git-ignored, as the timing it draws): each planner's mean
+/// compute per plan against the swept number with the most values, the other keys
+/// pooled, on a log axis (planners differ by orders of magnitude).
+fn timing_figure(
+    experiment: &Experiment,
+    names: &[String],
+    rows: &BTreeMap<(Option<usize>, usize), Row>,
+    file: &Path,
+) -> anyhow::Result<()> {
+    let Some(key) = widest_key(experiment) else { return Ok(()) };
+    let mut series = Vec::new();
+    for (p, name) in names.iter().enumerate() {
+        // (x, compute, plans), pooled over the cells with the same x.
+        let mut pooled: Vec<(f64, u64, u64)> = Vec::new();
+        for ((cell, q), row) in rows {
+            let (Some(c), true) = (cell, *q == p) else { continue };
+            let Some(x) = experiment.cells[*c].value(key).and_then(|v| v.number()) else { continue };
+            match pooled.iter_mut().find(|e| e.0.to_bits() == x.to_bits()) {
+                Some(e) => {
+                    e.1 += row.compute_us;
+                    e.2 += row.plans;
+                }
+                None => pooled.push((x, row.compute_us, row.plans)),
+            }
+        }
+        pooled.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let points = pooled
+            .iter()
+            .map(|&(x, us, plans)| {
+                let ms = us as f64 / 1000.0 / plans.max(1) as f64;
+                let value = if ms > 0.0 { ms.log10() } else { f64::NAN };
+                crate::plot::Point { x, value, lo: f64::NAN, hi: f64::NAN, n: plans }
+            })
+            .collect();
+        series.push(crate::plot::Series { label: name.clone(), look: crate::plot::style::planner(name), points });
+    }
+    let drawing = crate::plot::TrendDrawing {
+        title: format!("{}: planner time per plan (this run's machine; not committed)", experiment.file.name),
+        x_label: key.axis_label(),
+        y_label: "ms per plan (log scale)".into(),
+        note: "mean over every plan (n: plans), compute only".into(),
+        y_bounds: (None, None),
+        y_log: true,
+        point_counts: false,
+    };
+    crate::plot::trend(file, &drawing, &series).map(|_| ())
 }
 
 /// `comparison.csv`'s columns.
@@ -147,7 +268,9 @@ fn accumulate(
     let order = |p: &str| names.iter().position(|n| n == p).unwrap_or(usize::MAX);
     // Keyed by (cell, planner order); cell None is the pooled row.
     let mut rows: BTreeMap<(Option<usize>, usize), Row> = BTreeMap::new();
-    for (r, t) in records.iter().zip(timing) {
+    let untimed = TimingRecord::default();
+    for (i, r) in records.iter().enumerate() {
+        let t = timing.get(i).unwrap_or(&untimed);
         for cell in [Some(r.cell), None] {
             let row = rows.entry((cell, order(&r.planner))).or_default();
             row.count += 1;

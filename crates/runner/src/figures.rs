@@ -327,6 +327,8 @@ fn trend_figure(
         y_label: y.axis_label().replace(", successful episodes", ""),
         note,
         y_bounds: y.bounds(),
+        y_log: false,
+        point_counts: true,
     };
     Ok((plot::trend(file, &drawing, &series)?, planners))
 }
@@ -365,6 +367,8 @@ fn outcomes_figure(
         y_label: "fraction of episodes".into(),
         note: String::new(),
         y_bounds: (Some(0.0), Some(1.0)),
+        y_log: false,
+        point_counts: true,
     };
     Ok((plot::outcomes(file, &drawing, &panels)?, Vec::new()))
 }
@@ -419,6 +423,8 @@ fn heatmap_figure(
         y_label: String::new(),
         note: "shade and number: success rate".into(),
         y_bounds: (Some(0.0), Some(1.0)),
+        y_log: false,
+        point_counts: true,
     };
     Ok((plot::heatmap(file, &drawing, &panels)?, Vec::new()))
 }

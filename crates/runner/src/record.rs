@@ -166,7 +166,7 @@ impl EpisodeRecord {
 
 /// One row of `timing.csv`: what differs from run to run, kept out of the committed
 /// results.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TimingRecord {
     /// Cell index.
     pub cell: usize,

@@ -17,7 +17,9 @@ pub mod trend;
 pub use anim::{Animation, Frame, animation};
 pub use canvas::Geometry;
 pub use paths::{FlightDrawing, SceneDrawing, paths};
-pub use trend::{Distribution, Heat, Outcomes, Point, Series, TrendDrawing, ecdf, heatmap, outcomes, trend};
+pub use trend::{
+    Distribution, EcdfAxis, Heat, Outcomes, Point, Series, TrendDrawing, ecdf, ecdf_on, heatmap, outcomes, trend,
+};
 
 static FONT: Once = Once::new();
 

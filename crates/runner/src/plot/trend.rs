@@ -57,6 +57,12 @@ pub struct TrendDrawing {
     /// count or a length: 0 and none): intervals are clipped to them and the axis
     /// pads past them.
     pub y_bounds: (Option<f64>, Option<f64>),
+    /// The values are log10 of the quantity: the axis is labelled with the quantity
+    /// (1, 10, 100), for spans of orders of magnitude (planner time).
+    pub y_log: bool,
+    /// Print a point's count under it where it is well below its series' most (off
+    /// for counts that are not episodes, such as plans).
+    pub point_counts: bool,
 }
 
 /// Logical width of a number figure.
@@ -68,7 +74,7 @@ const PANEL: f64 = 540.0;
 fn chart<'a, 'b>(
     area: &Area<'b>,
     (x, y): ((f64, f64), (f64, f64)),
-    (x_label, y_label): (&str, &str),
+    (x_label, y_label, y_log): (&str, &str, bool),
     px: Px,
 ) -> anyhow::Result<Chart<'a, 'b>>
 where
@@ -87,7 +93,7 @@ where
         .x_desc(x_label)
         .y_desc(y_label)
         .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| if y_log { significant(10f64.powf(*v)) } else { tick(*v) })
         .label_style(px.font(canvas::TICKS))
         .axis_desc_style(px.font(canvas::AXIS))
         .bold_line_style(RGBColor(225, 225, 225))
@@ -95,6 +101,16 @@ where
         .draw()
         .map_err(err)?;
     Ok(chart)
+}
+
+/// A positive number to two significant digits, without trailing zeros.
+fn significant(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return tick(v);
+    }
+    let digits = (1 - v.log10().floor() as i32).max(0) as usize;
+    let text = format!("{v:.digits$}");
+    if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text }
 }
 
 /// The figure's frame: title on top, the panel, the legend below. `body` draws the
@@ -237,7 +253,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
     let count = series.len();
     let offset = move |i: usize| if count > 1 { (i as f64 - (count - 1) as f64 / 2.0) * step } else { 0.0 };
     framed(file, &drawing.title, &entries, PANEL, |panel, px| {
-        let mut chart = chart(panel, ((xa, xb), (ya, yb)), (&drawing.x_label, &drawing.y_label), px)?;
+        let mut chart = chart(panel, ((xa, xb), (ya, yb)), (&drawing.x_label, &drawing.y_label, drawing.y_log), px)?;
         let mut marks = Vec::new();
         let cap = (xb - xa) * 0.006;
         for (i, s) in series.iter().enumerate() {
@@ -286,7 +302,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
                 marks.push(chart.backend_coord(&(x, p.value)));
                 // A point on clearly fewer episodes than the series' most prints its
                 // count, under its bar (under the point when it has none).
-                if p.n < MIN_BASIS || (p.n as f64) < 0.9 * most as f64 {
+                if drawing.point_counts && (p.n < MIN_BASIS || (p.n as f64) < 0.9 * most as f64) {
                     let low = if p.n >= MIN_BASIS && p.lo.is_finite() { clip(p.lo) } else { p.value };
                     note(&chart, (x, low), &format!("n={}", p.n), s.look.colour, true, px)?;
                 }
@@ -353,28 +369,58 @@ pub const ECDF_CAP: f64 = 4.0;
 /// # Errors
 /// A drawing or file error.
 pub fn ecdf(file: &FsPath, drawing: &TrendDrawing, series: &[Distribution]) -> anyhow::Result<Geometry> {
+    ecdf_on(file, drawing, series, EcdfAxis { start: 1.0, cap: ECDF_CAP, counted: "succeed" })
+}
+
+/// An ECDF's axis: it starts at or below `start` and runs to the largest value, at
+/// most `cap`; `counted` names what the values are of ("succeed": successful
+/// episodes out of all; empty: every episode has a value).
+#[derive(Debug, Clone, Copy)]
+pub struct EcdfAxis {
+    /// Where the axis starts at the latest.
+    pub start: f64,
+    /// Where it ends at the furthest.
+    pub cap: f64,
+    /// The legend's verb for the values' episodes.
+    pub counted: &'static str,
+}
+
+/// [`ecdf`] on an axis of the caller's: the distributions of any per-episode value
+/// (the smallest clearance, from 0).
+///
+/// # Errors
+/// A drawing or file error.
+pub fn ecdf_on(
+    file: &FsPath,
+    drawing: &TrendDrawing,
+    series: &[Distribution],
+    axis: EcdfAxis,
+) -> anyhow::Result<Geometry> {
+    let cap = axis.cap;
     let drawn: Vec<&Distribution> = series.iter().filter(|d| !d.values.is_empty() && d.episodes > 0).collect();
     let none: Vec<&str> = series.iter().filter(|d| d.values.is_empty()).map(|d| d.label.as_str()).collect();
-    let lowest = drawn.iter().filter_map(|d| d.values.first()).copied().fold(1.0, f64::min);
-    let highest = drawn.iter().filter_map(|d| d.values.last()).copied().fold(1.0, f64::max);
-    let x0 = lowest - 0.02 * (highest.min(ECDF_CAP) - lowest).max(0.1);
-    let x_max = highest.min(ECDF_CAP) + 0.03 * (highest.min(ECDF_CAP) - x0);
+    let lowest = drawn.iter().filter_map(|d| d.values.first()).copied().fold(axis.start, f64::min);
+    let highest = drawn.iter().filter_map(|d| d.values.last()).copied().fold(axis.start, f64::max);
+    let x0 = lowest - 0.02 * (highest.min(cap) - lowest).max(0.1);
+    let x_max = highest.min(cap) + 0.03 * (highest.min(cap) - x0);
     let mut entries: Vec<Entry> = drawn
         .iter()
         .map(|d| {
-            let beyond = d.values.iter().filter(|v| **v > ECDF_CAP).count();
-            let more = if beyond > 0 { format!(", {beyond} beyond {ECDF_CAP}") } else { String::new() };
-            Entry::new(
-                format!("{}: {} of {} succeed{more}", d.label, d.values.len(), d.episodes),
-                Sample::Line(d.look, 2.4),
-            )
+            let beyond = d.values.iter().filter(|v| **v > cap).count();
+            let more = if beyond > 0 { format!(", {beyond} beyond {cap}") } else { String::new() };
+            let text = if axis.counted.is_empty() {
+                format!("{} ({} episodes{more})", d.label, d.values.len())
+            } else {
+                format!("{}: {} of {} {}{more}", d.label, d.values.len(), d.episodes, axis.counted)
+            };
+            Entry::new(text, Sample::Line(d.look, 2.4))
         })
         .collect();
     if !none.is_empty() {
         entries.push(Entry::new(format!("no successful episode: {}", none.join("; ")), Sample::Text));
     }
     framed(file, &drawing.title, &entries, PANEL, |panel, px| {
-        let mut chart = chart(panel, ((x0, x_max), (-0.03, 1.03)), (&drawing.x_label, &drawing.y_label), px)?;
+        let mut chart = chart(panel, ((x0, x_max), (-0.03, 1.03)), (&drawing.x_label, &drawing.y_label, false), px)?;
         let mut marks = Vec::new();
         for d in &drawn {
             let n = d.episodes as f64;
@@ -655,6 +701,8 @@ mod tests {
             y_label: "replans".into(),
             note: String::new(),
             y_bounds: (Some(0.0), None),
+            y_log: false,
+            point_counts: true,
         };
         let g = trend(&dir.path().join("t.png"), &drawing, &series).unwrap();
         let [_, top, _, bottom] = g.plots[0];
