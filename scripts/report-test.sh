@@ -11,7 +11,7 @@ if ! command -v chromium >/dev/null; then
 fi
 venv="${REPORT_VENV:-$PWD/target/report-venv}"
 python3 -m venv "$venv"
-"$venv/bin/pip" install -q playwright
+"$venv/bin/pip" install -q "playwright==1.66.1"
 cargo build --release -q -p runner
 dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT

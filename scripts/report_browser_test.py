@@ -75,11 +75,15 @@ def main(report, results, screenshot):
         page.click(f"#{table} thead th:nth-child({number + 1})")
         down = [float(v) for v in column(page, table, number)]
         assert down == sorted(down, reverse=True), f"count not descending: {down[:8]}"
-        # Numbers sort as numbers, not as text: "10" after "9".
-        rates = header_index(page, table, "success" if table == "comparison" else "success_rate")
-        page.click(f"#{table} thead th:nth-child({rates + 1})")
-        values = [float(v) for v in column(page, table, rates)]
-        assert values == sorted(values), f"rates not sorted as numbers: {values[:8]}"
+        # Numbers sort as numbers, not as text ("10" after "9"): on a column whose text
+        # order differs from its number order, or the check could not fail.
+        name = "mean_replans" if table == "comparison" else "replans_mean"
+        replans = header_index(page, table, name)
+        page.click(f"#{table} thead th:nth-child({replans + 1})")
+        values = [float(v) for v in column(page, table, replans)]
+        as_text = sorted(column(page, table, replans))
+        assert [float(v) for v in as_text] != sorted(values), f"{name}: text order equals number order"
+        assert values == sorted(values), f"{name} not sorted as numbers: {values[:8]}"
 
         # What a reader sees is the value it sorts by (cut to six decimals).
         shown = page.eval_on_selector_all(

@@ -2,9 +2,11 @@
 //! planner (and pooled over cells), the outcome rates with 95% Wilson intervals, the
 //! median and 90th percentile of each successful episode's length ratio to the
 //! shortest successful reference flight of the same cell and seed, and the mean
-//! replans (`comparison.csv`, deterministic), the distribution of those ratios per
-//! planner over all its episodes (`comparison_ratio_ecdf.png`); and the planner's compute per plan
-//! (`comparison_timing.csv`, which differs from run to run).
+//! replans (`comparison.csv`, deterministic); the distribution of those ratios per
+//! planner over all its episodes (`comparison_ratio_ecdf.png`) and of each episode's
+//! smallest clearance (`comparison_clearance_ecdf.png`); and the planner's compute per
+//! plan (`comparison_timing.csv` and `comparison_timing.png`, which differ from run to
+//! run and are written only when the run's `timing.csv` is there).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -46,8 +48,9 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
 }
 
-/// Writes `comparison.csv` and `comparison_timing.csv` from the run's `episodes.csv`
-/// and `timing.csv` in `dir`. Nothing happens for an experiment without references.
+/// Writes `comparison.csv`, the two ECDFs and (when `dir` holds the run's
+/// `timing.csv`) `comparison_timing.csv` and its figure, from the files in `dir`.
+/// Nothing happens for an experiment without references.
 ///
 /// # Errors
 /// A file that cannot be read or written.
@@ -228,6 +231,18 @@ fn timing_figure(
     crate::plot::trend(file, &drawing, &series).map(|_| ())
 }
 
+/// The shortest successful reference flight of each (cell, seed), metres: what every
+/// length ratio of a comparison divides by.
+pub fn shortest_references(experiment: &Experiment, records: &[EpisodeRecord]) -> BTreeMap<(usize, u64), f64> {
+    let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
+    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
+    {
+        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
+        *e = e.min(r.flown_length.0);
+    }
+    best
+}
+
 /// `comparison.csv`'s columns.
 const HEADER: [&str; 17] = [
     "cell",
@@ -258,13 +273,7 @@ fn accumulate(
     records: &[EpisodeRecord],
     timing: &[TimingRecord],
 ) -> BTreeMap<(Option<usize>, usize), Row> {
-    // The shortest successful reference of each (cell, seed).
-    let mut best: BTreeMap<(usize, u64), f64> = BTreeMap::new();
-    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
-    {
-        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
-        *e = e.min(r.flown_length.0);
-    }
+    let best = shortest_references(experiment, records);
     let order = |p: &str| names.iter().position(|n| n == p).unwrap_or(usize::MAX);
     // Keyed by (cell, planner order); cell None is the pooled row.
     let mut rows: BTreeMap<(Option<usize>, usize), Row> = BTreeMap::new();

@@ -23,9 +23,6 @@ pub struct Figure {
     pub file: String,
     /// Its layout, legend and colours.
     pub geometry: Geometry,
-    /// The planner each series or flight is (name, colour), for the test that a name
-    /// has one colour in every figure.
-    pub planners: Vec<(String, plotters::style::RGBColor)>,
 }
 
 /// The rows of `dir/episodes.csv`.
@@ -72,12 +69,7 @@ pub fn totals(experiment: &Experiment, records: &[EpisodeRecord]) -> anyhow::Res
 /// flight of the same cell and seed (NaN for the others, and where no reference
 /// succeeded), in row order.
 pub fn reference_ratios(experiment: &Experiment, records: &[EpisodeRecord]) -> Vec<f64> {
-    let mut best: std::collections::BTreeMap<(usize, u64), f64> = std::collections::BTreeMap::new();
-    for r in records.iter().filter(|r| experiment.file.references.contains(&r.planner) && r.outcome == Outcome::Success)
-    {
-        let e = best.entry((r.cell, r.seed)).or_insert(f64::INFINITY);
-        *e = e.min(r.flown_length.0);
-    }
+    let best = crate::comparison::shortest_references(experiment, records);
     records
         .iter()
         .map(|r| match (r.outcome, best.get(&(r.cell, r.seed))) {
@@ -101,7 +93,7 @@ pub fn draw(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Figure>> 
     let mut written = Vec::new();
     for spec in &experiment.plots {
         let file = dir.join(&spec.file);
-        let (geometry, planners) = match spec.kind {
+        let geometry = match spec.kind {
             PlotSpecKind::Paths { known, estimates, panels, band, detections, zoom } => {
                 paths_figure(experiment, spec, Layers { known, estimates, panels, band, detections, zoom }, &file)?
             }
@@ -111,7 +103,7 @@ pub fn draw(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Figure>> 
             PlotSpecKind::Outcomes { x } => outcomes_figure(experiment, &records, spec, x, &file)?,
             PlotSpecKind::Heatmap { x } => heatmap_figure(experiment, &records, spec, x, &file)?,
         };
-        written.push(Figure { file: spec.file.clone(), geometry, planners });
+        written.push(Figure { file: spec.file.clone(), geometry });
     }
     Ok(written)
 }
@@ -143,36 +135,61 @@ struct Layers {
     zoom: Option<[[f64; 2]; 2]>,
 }
 
-type Drawn = (Geometry, Vec<(String, plotters::style::RGBColor)>);
-
-fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: &Path) -> anyhow::Result<Drawn> {
+fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: &Path) -> anyhow::Result<Geometry> {
     let seed = experiment.file.seeds.start;
     let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
     // The scene of the figure's first cell (cells may differ in field density).
     let scene = world(experiment, shown[0], seed, false).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (start, goal) = experiment.poses(seed)?;
     let mut flights = Vec::new();
-    let mut planners = Vec::new();
-    // Several cells of one planner: an ordered setting, on the sequential scale.
+    // Several cells of one planner: an ordered setting, on the sequential scale, by
+    // the values of the keys that vary among them (not by the cells' order).
     let by_setting = shown.len() > 1 && spec.planners.len() == 1;
+    let rank: Vec<usize> = {
+        let varying: Vec<SweepKey> = shown[0]
+            .set
+            .iter()
+            .map(|(k, _)| *k)
+            .filter(|k| shown.iter().any(|c| !c.value(*k).zip(shown[0].value(*k)).is_some_and(|(a, b)| a.same(&b))))
+            .collect();
+        let key = |c: &Cell| -> Vec<SweepValue> { varying.iter().filter_map(|k| c.value(*k)).collect() };
+        let mut order: Vec<usize> = (0..shown.len()).collect();
+        order.sort_by(|&a, &b| {
+            key(shown[a])
+                .iter()
+                .zip(key(shown[b]).iter())
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let mut rank = vec![0; shown.len()];
+        for (r, &i) in order.iter().enumerate() {
+            rank[i] = r;
+        }
+        rank
+    };
     for (k, &c) in spec.cells.iter().enumerate() {
         let cell = &experiment.cells[c];
         for &p in &spec.planners {
             let episode = EpisodeId { id: 0, cell: c, planner: p, seed };
-            let log = planner::fly(&scene, start, goal, cell.flight(p), &mut episode_rng(experiment, episode))
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            // With detections: the flight watched tick by tick, on the figure's scene.
+            let (log, detections) = if layers.detections {
+                let r = crate::replay::replay_on(experiment, episode, scene.clone(), false, None)?;
+                (r.episode.log, r.detections.iter().map(|(_, p)| *p).collect())
+            } else {
+                let log = planner::fly(&scene, start, goal, cell.flight(p), &mut episode_rng(experiment, episode))
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                (log, Vec::new())
+            };
             let name = &cell.planners[p].name;
             let cell_text = if shown.len() > 1 { cell_label(cell, &shown) } else { String::new() };
             let look = if by_setting {
-                style::ordered(k, shown.len())
+                style::ordered(rank[k], shown.len())
             } else if shown.len() > 1 {
                 plot::style::Look { dash: style::dash(k), ..style::planner(name) }
             } else {
                 style::planner(name)
             };
-            if !by_setting {
-                planners.push((name.clone(), look.colour));
-            }
             let mut drawing = FlightDrawing::new(
                 flight_label(name, cell_text, spec.planners.len() > 1),
                 log.flown_path(start.heading),
@@ -188,9 +205,7 @@ fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: 
                 drawing.estimates = log.estimates().collect();
             }
             if layers.detections {
-                // The same flight again, watched tick by tick for its detections.
-                let replay = crate::replay::replay(experiment, episode, false, None)?;
-                drawing.detections = replay.detections.iter().map(|(_, p)| *p).collect();
+                drawing.detections = detections;
                 drawing.plans = log.plans.iter().skip(1).map(|p| p.path.clone()).collect();
                 drawing.numbered = true;
             }
@@ -214,7 +229,7 @@ fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: 
         band,
         zoom: layers.zoom.map(|[a, b]| (geometry::DVec2::new(a[0], a[1]), geometry::DVec2::new(b[0], b[1]))),
     };
-    Ok((plot::paths(file, &drawing, &flights, layers.panels)?, planners))
+    plot::paths(file, &drawing, &flights, layers.panels)
 }
 
 /// The series values a figure splits by, sorted and distinct.
@@ -264,12 +279,11 @@ fn trend_figure(
     spec: &PlotSpec,
     (x, y, series_key): (SweepKey, Metric, Option<SweepKey>),
     file: &Path,
-) -> anyhow::Result<Drawn> {
+) -> anyhow::Result<Geometry> {
     let names = experiment.planner_names();
     let values = series_values(experiment, spec, series_key);
     let one_planner = spec.planners.len() == 1;
     let mut series = Vec::new();
-    let mut planners = Vec::new();
     for &p in &spec.planners {
         for (k, value) in values.iter().enumerate() {
             let chosen = series_key.zip(*value);
@@ -304,9 +318,6 @@ fn trend_figure(
             if let Some((key, v)) = chosen {
                 label = format!("{label}, {}", key.legend(&v));
             }
-            if chosen.is_none() || !one_planner {
-                planners.push((names[p].clone(), look.colour));
-            }
             series.push(Series { label, look, points });
         }
     }
@@ -330,7 +341,7 @@ fn trend_figure(
         y_log: false,
         point_counts: true,
     };
-    Ok((plot::trend(file, &drawing, &series)?, planners))
+    plot::trend(file, &drawing, &series)
 }
 
 fn outcomes_figure(
@@ -339,7 +350,7 @@ fn outcomes_figure(
     spec: &PlotSpec,
     x: SweepKey,
     file: &Path,
-) -> anyhow::Result<Drawn> {
+) -> anyhow::Result<Geometry> {
     let names = experiment.planner_names();
     let groups = by_x(experiment, spec, x, None);
     let mut panels = Vec::new();
@@ -370,7 +381,7 @@ fn outcomes_figure(
         y_log: false,
         point_counts: true,
     };
-    Ok((plot::outcomes(file, &drawing, &panels)?, Vec::new()))
+    plot::outcomes(file, &drawing, &panels)
 }
 
 fn heatmap_figure(
@@ -379,7 +390,7 @@ fn heatmap_figure(
     spec: &PlotSpec,
     x: SweepKey,
     file: &Path,
-) -> anyhow::Result<Drawn> {
+) -> anyhow::Result<Geometry> {
     let names = experiment.planner_names();
     // The shown cells' sweeps, in the file's order: a panel each.
     let mut sweeps: Vec<&str> = Vec::new();
@@ -426,5 +437,5 @@ fn heatmap_figure(
         y_log: false,
         point_counts: true,
     };
-    Ok((plot::heatmap(file, &drawing, &panels)?, Vec::new()))
+    plot::heatmap(file, &drawing, &panels)
 }

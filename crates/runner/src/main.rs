@@ -123,7 +123,8 @@ enum Command {
         /// The experiment file (default: the manifest's source under experiments/).
         #[arg(long)]
         experiment: Option<PathBuf>,
-        /// Draw the figures (and the comparison's ECDF) again first.
+        /// First write summary.csv, manifest.json, the comparison and every figure
+        /// again from episodes.csv.
         #[arg(long)]
         redraw: bool,
     },

@@ -47,6 +47,22 @@ pub fn replay(experiment: &Experiment, id: EpisodeId, jittered: bool, frame_dt: 
     let cell = &experiment.cells[id.cell];
     let world =
         world(experiment, cell, id.seed, jittered).map_err(|e| anyhow::anyhow!("scene seed {}: {e}", id.seed))?;
+    replay_on(experiment, id, world, jittered, frame_dt)
+}
+
+/// [`replay`] on a world of the caller's (a figure that flies several cells on its
+/// first cell's scene); `jittered` says what the world is, for the title.
+///
+/// # Errors
+/// A flight the planner refuses.
+pub fn replay_on(
+    experiment: &Experiment,
+    id: EpisodeId,
+    world: World,
+    jittered: bool,
+    frame_dt: Option<f64>,
+) -> anyhow::Result<Replay> {
+    let cell = &experiment.cells[id.cell];
     let planner = &cell.planners[id.planner];
     let safe = planner.safe_distance().unwrap_or(f64::NEG_INFINITY);
     let range = cell.sensor.range;

@@ -832,6 +832,23 @@ pub(super) fn plot(
     fail: &Fail<'_>,
 ) -> Result<PlotSpec, ExperimentError> {
     let at = |key: &str| format!("plots[{i}].{key}");
+    // A key that does nothing for the figure's kind is refused, not ignored.
+    let paths_only = [("panels", p.panels), ("band", p.band), ("detections", p.detections), ("zoom", p.zoom.is_some())];
+    let trend_only = [("y", p.y.is_some()), ("series", p.series.is_some())];
+    let kind_name = match p.kind {
+        PlotKind::Paths => "paths",
+        PlotKind::Trend => "trend",
+        PlotKind::Outcomes => "outcomes",
+        PlotKind::Heatmap => "heatmap",
+    };
+    let misplaced = match p.kind {
+        PlotKind::Paths => trend_only.iter().chain([("x", p.x.is_some())].iter()).find(|k| k.1).map(|k| k.0),
+        PlotKind::Trend => paths_only.iter().find(|k| k.1).map(|k| k.0),
+        PlotKind::Outcomes | PlotKind::Heatmap => paths_only.iter().chain(trend_only.iter()).find(|k| k.1).map(|k| k.0),
+    };
+    if let Some(key) = misplaced {
+        return Err(fail(&at(key), format!("a {kind_name} figure has no `{key}`")));
+    }
     if p.file.is_empty() || p.file.contains(['/', '\\']) || p.file.starts_with('.') || !p.file.ends_with(".png") {
         return Err(fail(&at("file"), format!("must be a plain file name ending in .png, got {:?}", p.file)));
     }
@@ -883,6 +900,14 @@ pub(super) fn plot(
                 );
                 return Err(fail(&at("zoom"), why));
             }
+            let clearance = planners.first().and_then(|&q| cells[shown[0]].planners[q].number("clearance"));
+            if p.band && !clearance.is_some_and(|c| c > 0.0) {
+                let name = planners.first().map_or("none", |&q| cells[shown[0]].planners[q].name.as_str());
+                return Err(fail(
+                    &at("band"),
+                    format!("the band is the first shown planner's clearance, and {name:?} keeps none"),
+                ));
+            }
             PlotSpecKind::Paths {
                 known: p.known,
                 estimates: p.estimates,
@@ -914,7 +939,11 @@ pub(super) fn plot(
             if let Some(s) = p.series.filter(|s| !swept(*s)) {
                 return Err(fail(&at("series"), format!("{s} is not swept in the cells this figure shows")));
             }
-            PlotSpecKind::Trend { x, y: p.y.unwrap_or(Metric::FlownLength), series: p.series }
+            let y = p.y.unwrap_or(Metric::FlownLength);
+            if y == Metric::ReferenceRatio && file.references.is_empty() {
+                return Err(fail(&at("y"), "reference_ratio needs the experiment's `references`".into()));
+            }
+            PlotSpecKind::Trend { x, y, series: p.series }
         }
     };
     Ok(PlotSpec { file: p.file.clone(), title: p.title.clone(), cells: shown, planners, kind })

@@ -732,8 +732,8 @@ pub struct PlotFile {
     /// replan (thin) and number its estimates in order.
     #[serde(default)]
     pub detections: bool,
-    /// For `paths`: show only this window, `[[x0, y0], [x1, y1]]` in metres (default:
-    /// everything drawn).
+    /// For `paths`: show this window, `[[x0, y0], [x1, y1]]` in metres, with the usual
+    /// margin and widened along one axis for equal scale (default: everything drawn).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zoom: Option<[[f64; 2]; 2]>,
     /// For `trend`, `outcomes` and `heatmap`: the swept key on the x axis (default

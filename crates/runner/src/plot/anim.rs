@@ -7,7 +7,7 @@ use std::path::Path as FsPath;
 use geometry::{Circle, DVec2, Pose};
 use plotters::prelude::*;
 
-use super::canvas::{self, Entry, Px, Sample, stroke};
+use super::canvas::{self, Entry, Px, Sample};
 use super::err;
 use super::paths::{self, SceneDrawing};
 use super::style::{Dash, Look};
@@ -46,6 +46,8 @@ pub struct Animation<'a> {
 
 /// A ray that hit something: dark, apart from every planner's colour.
 const RAY_HIT: RGBColor = RGBColor(60, 60, 60);
+/// A ray that saw nothing within range.
+const RAY_CLEAR: RGBColor = RGBColor(170, 170, 170);
 
 /// Logical (and device: a GIF is drawn at one sample a pixel, its palette has no room
 /// for anti-aliasing) width of an animation.
@@ -77,17 +79,13 @@ pub fn animation(file: &FsPath, a: &Animation<'_>) -> anyhow::Result<()> {
         Entry::new("flown", Sample::Line(Look { dash: Dash::Solid, ..a.look }, 3.0)),
         Entry::new("plan in force", Sample::Line(Look { dash: Dash::Solid, ..a.look }, 1.0)),
         Entry::new("circles the plan avoids, where it expects them (dashed)", Sample::Dashed(a.look.colour)),
-        Entry::new(
-            "ray: hit / clear",
-            Sample::Line(Look { colour: RGBColor(213, 94, 0), dash: Dash::Solid, ..a.look }, 1.0),
-        ),
+        Entry::new("ray that hit", Sample::Line(Look { colour: RAY_HIT, dash: Dash::Solid, ..a.look }, 1.0)),
+        Entry::new("ray that saw nothing", Sample::Line(Look { colour: RAY_CLEAR, dash: Dash::Solid, ..a.look }, 1.0)),
         Entry::new("detections", Sample::Dot(RGBColor(20, 20, 20))),
     ];
-    let (title_h, legend_h) = {
-        let mut buf = vec![0u8; (GIF_WIDTH * 3) as usize];
-        let area = BitMapBackend::with_buffer(&mut buf, (GIF_WIDTH, 1)).into_drawing_area();
-        (canvas::title_height(&area, &a.scene.title, px) + 24.0, canvas::legend_height(&area, &legend, px))
-    };
+    let (title_h, legend_h) = canvas::measure(&a.scene.title, &legend, GIF_WIDTH, px);
+    // A line under the title for the clock.
+    let title_h = title_h + 24.0;
     let height = (title_h + panel_h + legend_h).ceil() as u32;
     let flown = paths::path_points(a.flown);
     let (w, h) = (GIF_WIDTH, height);
@@ -185,10 +183,10 @@ fn draw_frame(
         }
     }
     if let Some(plan) = a.plans.iter().rev().find(|p| p.time <= t).map(|p| &p.path) {
-        let thin = stroke(canvas::pale(a.look.colour, 0.5), px.stroke(1.0));
-        chart.draw_series(std::iter::once(PathElement::new(paths::path_points(plan), thin))).map_err(err)?;
+        let thin = Look { colour: canvas::pale(a.look.colour, 0.5), dash: Dash::Solid, ..a.look };
+        super::line(chart, &paths::path_points(plan), thin, 1.0, px)?;
     }
-    let n = ((a.speed * t / 0.25).floor() as usize + 1).min(flown.len());
+    let n = ((a.speed * t / paths::PATH_STEP).floor() as usize + 1).min(flown.len());
     super::line(chart, &flown[..n], Look { dash: Dash::Solid, ..a.look }, 3.0, px)?;
     let dot = RGBColor(20, 20, 20);
     chart
@@ -200,10 +198,9 @@ fn draw_frame(
         )
         .map_err(err)?;
     for (from, to, hit) in &frame.rays {
-        let c = if *hit { RAY_HIT } else { RGBColor(170, 170, 170) };
-        chart
-            .draw_series(std::iter::once(PathElement::new(vec![(from.x, from.y), (to.x, to.y)], stroke(c, 1))))
-            .map_err(err)?;
+        let colour = if *hit { RAY_HIT } else { RAY_CLEAR };
+        let ray = Look { colour, dash: Dash::Solid, ..a.look };
+        super::line(chart, &[(from.x, from.y), (to.x, to.y)], ray, 1.0, px)?;
     }
     // The vehicle: a triangle along its heading.
     let (p, d) = (frame.pose.position, frame.pose.direction());

@@ -207,6 +207,17 @@ pub fn title_height(area: &Area<'_>, title: &str, px: Px) -> f64 {
     wrap(area, title, &px.font(TITLE), width).len() as f64 * (TITLE * 1.3) + 14.0
 }
 
+/// The title's and legend's heights in logical pixels for a figure `width` logical
+/// pixels wide drawn at `px` (measured on a one-row probe: they depend on the width
+/// only).
+pub fn measure(title: &str, legend: &[Entry], width: u32, px: Px) -> (f64, f64) {
+    super::register_font();
+    let w = (f64::from(width) * px.0).round() as u32;
+    let mut buf = vec![0u8; (w * 3) as usize];
+    let area = BitMapBackend::with_buffer(&mut buf, (w, 1)).into_drawing_area();
+    (title_height(&area, title, px), legend_height(&area, legend, px))
+}
+
 /// Draws the title, wrapped and centred, at the top of `area`.
 ///
 /// # Errors
@@ -267,7 +278,8 @@ pub fn draw_legend(area: &Area<'_>, entries: &[Entry], px: Px) -> anyhow::Result
     let (grid, notes) = split(entries);
     let (columns, rows) = legend_grid(area, &grid, px, w as i32);
     let used: i32 = columns.iter().sum();
-    let left = ((w as i32 - used) / 2).max(0);
+    // Centred; notes alone start at a margin.
+    let left = if grid.is_empty() { px.n(20.0) } else { ((w as i32 - used) / 2).max(0) };
     let font = px.font(LEGEND);
     for (i, e) in grid.iter().enumerate() {
         let (c, r) = (i / rows.max(1), i % rows.max(1));

@@ -22,7 +22,7 @@ pub const COLLISION: RGBColor = RGBColor(220, 0, 0);
 /// Points per drawn circle.
 const CIRCLE_POINTS: usize = 96;
 /// Spacing of the points a drawn path is sampled at, metres.
-const PATH_STEP: f64 = 0.25;
+pub(super) const PATH_STEP: f64 = 0.25;
 /// Logical width of a paths figure.
 pub const WIDTH: u32 = 1000;
 
@@ -225,10 +225,10 @@ where
 /// vertices outside to the frame, which bends the shape (or draws a sliver along the
 /// edge for one entirely outside).
 pub(super) fn clip(chart: &Chart<'_, '_>, pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    let (xs, ys) = (chart.x_range(), chart.y_range());
-    if pts.iter().all(|p| xs.contains(&p.0) && ys.contains(&p.1)) {
+    if pts.iter().all(|p| super::on_chart(chart, *p)) {
         return pts;
     }
+    let (xs, ys) = (chart.x_range(), chart.y_range());
     // Each edge: its axis, where it is, and whether the inside is above it.
     let edges = [(0, xs.start, true), (0, xs.end, false), (1, ys.start, true), (1, ys.end, false)];
     let mut out = pts;
@@ -355,7 +355,6 @@ fn draw_stamps(
         return Ok(false);
     }
     let longest = flights.iter().map(|f| f.path.length()).fold(0.0, f64::max) / scene.speed;
-    let style = stroke(RGBColor(110, 110, 110), px.stroke(1.2));
     let text = px.font(canvas::NOTE).color(&BLACK);
     let mut any = false;
     for t in stamp_times(longest) {
@@ -364,14 +363,21 @@ fn draw_stamps(
             let then = obstacle_then(world, id, t);
             let mut pts = footprint_points(&then);
             pts.push(pts[0]);
-            chart.draw_series(std::iter::once(PathElement::new(pts, style))).map_err(err)?;
+            let outline = Look { colour: RGBColor(110, 110, 110), dash: Dash::Solid, ..REFERENCE };
+            super::line(chart, &pts, outline, 1.2, px)?;
             let c = then.enclosing_circle().center;
-            chart.draw_series(std::iter::once(Text::new(format!("{t} s"), (c.x, c.y), text.clone()))).map_err(err)?;
+            if super::on_chart(chart, (c.x, c.y)) {
+                chart
+                    .draw_series(std::iter::once(Text::new(format!("{t} s"), (c.x, c.y), text.clone())))
+                    .map_err(err)?;
+            }
         }
         for f in flights {
             if let Some(p) = f.path.pose_at((scene.speed * t).min(f.path.length())) {
                 let at = (p.position.x, p.position.y);
-                canvas::draw_marker(chart.plotting_area(), at, f.look, px.n(5.0), px)?;
+                if super::on_chart(chart, at) {
+                    canvas::draw_marker(chart.plotting_area(), at, f.look, px.n(5.0), px)?;
+                }
             }
         }
     }
@@ -393,11 +399,11 @@ fn draw_estimates(
             .map_err(err)?;
         let dashed = Look { dash: Dash::Dashed, ..look };
         super::line(chart, &pts, dashed, 2.0, px)?;
-        if numbered {
-            let at = (
-                c.center.x + c.radius * std::f64::consts::FRAC_1_SQRT_2,
-                c.center.y + c.radius * std::f64::consts::FRAC_1_SQRT_2,
-            );
+        let at = (
+            c.center.x + c.radius * std::f64::consts::FRAC_1_SQRT_2,
+            c.center.y + c.radius * std::f64::consts::FRAC_1_SQRT_2,
+        );
+        if numbered && super::on_chart(chart, at) {
             let font = px.font(canvas::NOTE).color(&look.colour);
             chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), at, font))).map_err(err)?;
         }
@@ -407,11 +413,10 @@ fn draw_estimates(
 
 /// Start and goal as arrows, `span` the panel's extent in metres.
 pub(super) fn draw_poses(chart: &mut Chart<'_, '_>, scene: &SceneDrawing<'_>, span: f64, px: Px) -> anyhow::Result<()> {
-    let (xs, ys) = (chart.x_range(), chart.y_range());
     for (pose, name) in [(scene.start, "start"), (scene.goal, "goal")] {
         // Outside a zoomed window a pose is not drawn (its label would sit on the
         // frame).
-        if !(xs.contains(&pose.position.x) && ys.contains(&pose.position.y)) {
+        if !super::on_chart(chart, (pose.position.x, pose.position.y)) {
             continue;
         }
         let len = span * 0.04;
@@ -447,13 +452,16 @@ fn draw_flight(chart: &mut Chart<'_, '_>, f: &FlightDrawing, span: f64, px: Px) 
         let dot = RGBColor(20, 20, 20);
         chart
             .draw_series(
-                f.detections.iter().map(|p| plotters::element::Circle::new((p.x, p.y), px.n(2.5), dot.filled())),
+                f.detections
+                    .iter()
+                    .filter(|p| super::on_chart(chart, (p.x, p.y)))
+                    .map(|p| plotters::element::Circle::new((p.x, p.y), px.n(2.5), dot.filled()))
+                    .collect::<Vec<_>>(),
             )
             .map_err(err)?;
     }
-    let pts = path_points(&f.path);
-    super::line(chart, &pts, f.look, 3.0, px)?;
-    if let Some(p) = f.collision {
+    let drawn = super::line(chart, &path_points(&f.path), f.look, 3.0, px)?;
+    if let Some(p) = f.collision.filter(|p| super::on_chart(chart, (p.x, p.y))) {
         let red = stroke(COLLISION, px.stroke(3.5));
         let d = span * 0.012;
         chart
@@ -463,7 +471,7 @@ fn draw_flight(chart: &mut Chart<'_, '_>, f: &FlightDrawing, span: f64, px: Px) 
             ])
             .map_err(err)?;
     }
-    Ok(pts.iter().step_by(8).map(|p| chart.backend_coord(p)).collect())
+    Ok(drawn.into_iter().step_by(8).collect())
 }
 
 /// The legend of a paths figure: what the scene shows, then each flight.
@@ -540,7 +548,7 @@ pub fn paths(
     let head = if panels { 28.0 } else { 0.0 };
     let has_stamps = !scene.world.is_static() && scene.speed > 0.0;
     let legend = entries(scene, flights, has_stamps, !panels);
-    let (title_h, legend_h) = measure(&scene.title, &legend);
+    let (title_h, legend_h) = canvas::measure(&scene.title, &legend, WIDTH, Px(f64::from(canvas::SUPERSAMPLE)));
     let height = (title_h + rows as f64 * (panel_h + head) + legend_h + 6.0).ceil() as u32;
     canvas::png(file, (WIDTH, height), |root, px| {
         let (top, rest) = root.split_vertically(px.n(title_h));
@@ -573,13 +581,8 @@ pub fn paths(
                 super::line(&mut chart, &path_points(k), REFERENCE, 2.5, px)?;
             }
             let span = (hi - lo).max_element();
-            let frame = *geometry.plots.last().unwrap_or(&[0, 0, 0, 0]);
             for f in group {
-                let marks = draw_flight(&mut chart, f, span, px)?;
-                // A zoomed figure cuts its paths at the frame: only what is inside counts.
-                geometry.marks.extend(marks.into_iter().filter(|&(x, y)| {
-                    scene.zoom.is_none() || (x >= frame[0] && x <= frame[2] && y >= frame[1] && y <= frame[3])
-                }));
+                geometry.marks.extend(draw_flight(&mut chart, f, span, px)?);
             }
             draw_poses(&mut chart, scene, span, px)?;
         }
@@ -590,15 +593,6 @@ pub fn paths(
         }
         Ok(geometry)
     })
-}
-
-/// The title's and legend's heights (logical pixels) at a figure's width.
-pub(super) fn measure(title: &str, legend: &[Entry]) -> (f64, f64) {
-    super::register_font();
-    let mut buf = vec![0u8; (WIDTH * canvas::SUPERSAMPLE * 3) as usize];
-    let area = BitMapBackend::with_buffer(&mut buf, (WIDTH * canvas::SUPERSAMPLE, 1)).into_drawing_area();
-    let px = Px(f64::from(canvas::SUPERSAMPLE));
-    (canvas::title_height(&area, title, px), canvas::legend_height(&area, legend, px))
 }
 
 #[cfg(test)]

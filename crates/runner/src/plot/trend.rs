@@ -122,7 +122,7 @@ fn framed(
     panel: f64,
     body: impl FnOnce(&Area<'_>, Px) -> anyhow::Result<(canvas::Rect, Vec<(i32, i32)>)>,
 ) -> anyhow::Result<Geometry> {
-    let probe = super::paths::measure(title, entries);
+    let probe = canvas::measure(title, entries, WIDTH, Px(f64::from(canvas::SUPERSAMPLE)));
     let height = (probe.0 + panel + probe.1 + 6.0).ceil() as u32;
     canvas::png(file, (WIDTH, height), |root, px| {
         let (top, rest) = root.split_vertically(px.n(probe.0));
@@ -232,7 +232,7 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
         small |= lo < MIN_BASIS && hi > 0;
         let basis = if hi == 0 {
             " (nothing to draw)".to_string()
-        } else if common.is_some() {
+        } else if common.is_some() || !drawing.point_counts {
             String::new()
         } else if lo == hi {
             format!(" (n = {lo} a point)")
@@ -241,7 +241,8 @@ pub fn trend(file: &FsPath, drawing: &TrendDrawing, series: &[Series]) -> anyhow
         };
         entries.push(Entry::new(format!("{}{basis}", s.label), Sample::Series(s.look)));
     }
-    let every = common.map_or(String::new(), |n| format!("; every point: n = {n} episodes"));
+    let every =
+        common.filter(|_| drawing.point_counts).map_or(String::new(), |n| format!("; every point: n = {n} episodes"));
     if !drawing.note.is_empty() || !every.is_empty() {
         entries.push(Entry::new(format!("{}{every}", drawing.note), Sample::Text));
     }
@@ -333,11 +334,12 @@ fn note(
     let area = chart.plotting_area();
     let (bx, by) = area.get_base_pixel();
     let width = area.estimate_text_size(text, &font).map_or(0, |(w, _)| w as i32);
-    let (right, _) = area.dim_in_pixel();
+    let (right, bottom) = area.dim_in_pixel();
     // Centred under the point, or right of it and above; kept inside the frame.
     let x = if under { p.0 - bx - width / 2 } else { p.0 - bx + px.n(7.0) };
     let x = x.clamp(0, (right as i32 - width).max(0));
     let y = if under { p.1 - by + px.n(6.0) } else { p.1 - by - px.n(canvas::NOTE + 4.0) };
+    let y = y.clamp(0, (bottom as i32 - px.n(canvas::NOTE * 1.3)).max(0));
     let at = (x, y);
     area.strip_coord_spec().draw(&Text::new(text.to_string(), at, font)).map_err(err)
 }
@@ -417,7 +419,8 @@ pub fn ecdf_on(
         })
         .collect();
     if !none.is_empty() {
-        entries.push(Entry::new(format!("no successful episode: {}", none.join("; ")), Sample::Text));
+        let what = if axis.counted.is_empty() { "no episode" } else { "no successful episode" };
+        entries.push(Entry::new(format!("{what}: {}", none.join("; ")), Sample::Text));
     }
     framed(file, &drawing.title, &entries, PANEL, |panel, px| {
         let mut chart = chart(panel, ((x0, x_max), (-0.03, 1.03)), (&drawing.x_label, &drawing.y_label, false), px)?;
@@ -432,8 +435,7 @@ pub fn ecdf_on(
                 pts.push((v, (k + 1) as f64 / n));
             }
             pts.push((x_max, d.values.len() as f64 / n));
-            marks.extend(pts.iter().map(|p| chart.backend_coord(p)));
-            line(&mut chart, &pts, d.look, 2.4, px)?;
+            marks.extend(line(&mut chart, &pts, d.look, 2.4, px)?);
         }
         Ok((plot_rect(&chart), marks))
     })

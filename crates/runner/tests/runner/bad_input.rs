@@ -77,6 +77,30 @@ fn sweep_and_plot_cases() -> Vec<Case> {
             "no planner named \"nobody\"",
             true,
         ),
+        (
+            "a key of another figure kind",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"trend\"\nfile = \"t.png\"\npanels = true")),
+            "field `plots[0].panels`: a trend figure has no `panels`",
+            true,
+        ),
+        (
+            "a zoom that is no window",
+            with("[[plots]]\nkind = \"paths\"\nfile = \"p.png\"\nzoom = [[10.0, 0.0], [5.0, 5.0]]"),
+            "is not a window",
+            true,
+        ),
+        (
+            "reference ratio without references",
+            with(&format!("{sweep}\n[[plots]]\nkind = \"trend\"\nfile = \"t.png\"\ny = \"reference_ratio\"")),
+            "reference_ratio needs the experiment's `references`",
+            true,
+        ),
+        (
+            "a band of a planner without clearance",
+            with("[[planners]]\nkind = \"direct\"\n\n[[plots]]\nkind = \"paths\"\nfile = \"p.png\"\nband = true"),
+            "keeps none",
+            true,
+        ),
         ("unknown planner kind", with("[[planners]]\nkind = \"magic\""), "unknown planner kind \"magic\"", true),
         (
             "a Python planner on the command line",

@@ -30,11 +30,22 @@ fn a_planner_has_one_colour_in_every_figure_and_no_legend_covers_data() {
     let (dir, experiment) = run();
     let figures = runner::figures::draw(&experiment, dir.path()).unwrap();
     assert_eq!(figures.len(), experiment.plots.len());
+    let names = experiment.planner_names();
     let mut seen: Vec<(String, plotters::style::RGBColor, String)> = Vec::new();
     for f in &figures {
-        for (name, colour) in &f.planners {
-            // The table's colour, whatever else the figure shows.
-            assert_eq!(*colour, style::planner(name).colour, "{name} in {}", f.file);
+        // The planner each drawn legend entry names: the longest name its label starts
+        // with, followed by the label's end or punctuation ("online, r = 3 m (…)").
+        for (label, colour) in &f.geometry.entries {
+            let owner = names
+                .iter()
+                .filter(|n| {
+                    label
+                        .strip_prefix(n.as_str())
+                        .is_some_and(|rest| rest.is_empty() || rest.starts_with([' ', ':', ',']))
+                })
+                .max_by_key(|n| n.len());
+            let Some(name) = owner else { continue };
+            assert_eq!(*colour, style::planner(name).colour, "{name} in {}: {label}", f.file);
             if let Some((_, c, other)) = seen.iter().find(|(n, _, _)| n == name) {
                 assert_eq!(c, colour, "{name}: one colour in {other}, another in {}", f.file);
             }
@@ -52,7 +63,7 @@ fn a_planner_has_one_colour_in_every_figure_and_no_legend_covers_data() {
             assert!(inside, "{}: a mark at ({x}, {y}) is outside every plotting area {:?}", f.file, g.plots);
         }
     }
-    // Every planner of the figures was drawn somewhere, the unknown name included.
+    // Every planner was named in some figure's legend, the unknown name included.
     for name in ["online", "bug", "my planner", "known-map"] {
         assert!(seen.iter().any(|(n, _, _)| n == name), "{name} was in no figure");
     }

@@ -242,12 +242,35 @@ fn ellipse_aspect(pixels: &[(usize, usize)]) -> f64 {
 #[test]
 fn the_readme_gif_is_at_equal_scale_small_and_has_a_legend() {
     // The issue: the showcase GIF was 6-7% taller than wide, 3.2 MB, with no legend.
-    let file = root().join("results/showcase/fig8_dynamic_seed0.gif");
-    let bytes = std::fs::metadata(&file).unwrap().len();
+    // The committed one, and one made now by the README's command (so that a change
+    // to the drawing is caught before the file is regenerated).
+    check_gif(&root().join("results/showcase/fig8_dynamic_seed0.gif"));
+    let dir = tempfile::tempdir().unwrap();
+    let fresh = dir.path().join("f.gif");
+    let out = fly(&[
+        "experiments/fig8.toml",
+        "--cell",
+        "0",
+        "--planner",
+        "dynamic",
+        "--seed",
+        "0",
+        "--gif",
+        fresh.to_str().unwrap(),
+        "--frame-dt",
+        "0.5",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    check_gif(&fresh);
+}
+
+/// At most 1 MB, 10 frames a second, three discs at equal scale and a legend.
+fn check_gif(file: &Path) {
+    let bytes = std::fs::metadata(file).unwrap().len();
     assert!(bytes <= 1_000_000, "{bytes} bytes");
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
-    let mut decoder = options.read_info(std::fs::File::open(&file).unwrap()).unwrap();
+    let mut decoder = options.read_info(std::fs::File::open(file).unwrap()).unwrap();
     let (w, h) = (decoder.width() as usize, decoder.height() as usize);
     let first = decoder.read_next_frame().unwrap().unwrap().clone();
     assert_eq!((first.width as usize, first.height as usize), (w, h), "the first frame is whole");
