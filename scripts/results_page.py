@@ -5,7 +5,7 @@ results/compare*/comparison.csv) and the moving-obstacle tables (from the moving
 moving_rectangle and traffic summaries). Only the blocks change; the prose around them
 is the page's own. A block runs from
 
-    <!-- generated: python3 scripts/results_page.py (NAME); edit the script, not this table -->
+    <!-- generated: python3 scripts/results_page.py (NAME); experiments: A B; edit the script, not this table -->
 
 to the next `<!-- end generated -->`.
 
@@ -29,8 +29,12 @@ import moving_tables
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "results.md"
-BEGIN = "<!-- generated: python3 scripts/results_page.py ({}); edit the script, not this table -->"
-BEGIN_RE = re.compile(r"<!-- generated: python3 scripts/results_page\.py \(([\w-]+)\); edit the script, not this table -->")
+# A block's marker names the experiments its table is read from, for `runner report`
+# (which shows the blocks of the experiment it reports on).
+BEGIN = "<!-- generated: python3 scripts/results_page.py ({}); experiments: {}; edit the script, not this table -->"
+BEGIN_RE = re.compile(
+    r"<!-- generated: python3 scripts/results_page\.py \(([\w-]+)\); (?:experiments: [\w ]+; )?edit the script, not this table -->"
+)
 END = "<!-- end generated -->"
 
 
@@ -360,6 +364,19 @@ BLOCKS = {
     "forest": forest_table,
 }
 
+# The experiments each block reads.
+EXPERIMENTS = {
+    "claims": claims.EXPERIMENTS,
+    "compare-all": ["compare"],
+    "compare-cell-2": ["compare"],
+    "compare-cell-5": ["compare"],
+    "fixed-wing-all": ["compare_fixed_wing"],
+    "moving-circle": ["moving"],
+    "moving-rectangle": ["moving_rectangle"],
+    "traffic": ["traffic"],
+    "forest": ["forest"],
+}
+
 
 class Malformed(Exception):
     pass
@@ -391,7 +408,7 @@ def regenerate(text):
             j += 1
         if j == len(lines):
             raise Malformed(f"line {i + 1}: block {name!r} has no {END}")
-        out += [BEGIN.format(name), ""] + BLOCKS[name]() + ["", END]
+        out += [BEGIN.format(name, " ".join(EXPERIMENTS[name])), ""] + BLOCKS[name]() + ["", END]
         i = j + 1
     missing = [n for n in BLOCKS if n not in seen]
     if missing:

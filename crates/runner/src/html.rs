@@ -154,22 +154,6 @@ th{background:#eee;cursor:pointer;position:sticky;top:0}th.asc::after{content:' 
 td:nth-child(-n+5){text-align:left}figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}\
 figcaption{font-size:13px;color:#555}.wide{overflow-x:auto}code{font-size:12px}";
 
-/// Which experiment a generated block of `docs/results.md` speaks of (its name as
-/// `scripts/results_page.py` writes it): `claims` covers the paper's figure
-/// experiments.
-fn block_experiments(block: &str) -> &'static [&'static str] {
-    match block {
-        "claims" => &["fig6", "fig6_small", "fig6_r12", "fig7", "fig8", "growth", "growth_dense", "sweep"],
-        b if b.starts_with("compare-") => &["compare"],
-        b if b.starts_with("fixed-wing") => &["compare_fixed_wing"],
-        "forest" => &["forest"],
-        "moving-circle" => &["moving"],
-        "moving-rectangle" => &["moving_rectangle"],
-        "traffic" => &["traffic"],
-        _ => &[],
-    }
-}
-
 /// Markdown's inline `code` and **bold** as HTML, the rest escaped.
 fn inline(text: &str) -> String {
     let mut out = String::new();
@@ -193,11 +177,13 @@ fn inline(text: &str) -> String {
     out
 }
 
-/// The generated blocks of the results page that speak of `experiment`, as HTML:
+/// The generated blocks of the results page that speak of `experiment` (their marker
+/// names the experiments they are read from: `experiments: fig6 fig7;`), as HTML:
 /// tables as tables, other lines as paragraphs.
 fn page_blocks(page: &str, experiment: &str) -> String {
     let mut html = String::new();
-    let mut current: Option<String> = None;
+    // Whether the block being read speaks of the experiment.
+    let mut current: Option<bool> = None;
     let mut rows: Vec<Vec<String>> = Vec::new();
     let flush = |rows: &mut Vec<Vec<String>>, html: &mut String| {
         if rows.is_empty() {
@@ -217,7 +203,8 @@ fn page_blocks(page: &str, experiment: &str) -> String {
     };
     for line in page.lines() {
         if let Some(rest) = line.strip_prefix("<!-- generated: ") {
-            current = rest.split_once('(').and_then(|(_, r)| r.split_once(')')).map(|(name, _)| name.to_string());
+            let names = rest.split_once("experiments: ").and_then(|(_, r)| r.split_once(';')).map_or("", |(n, _)| n);
+            current = Some(names.split_whitespace().any(|n| n == experiment));
             continue;
         }
         if line.starts_with("<!-- end generated") {
@@ -225,8 +212,7 @@ fn page_blocks(page: &str, experiment: &str) -> String {
             current = None;
             continue;
         }
-        let Some(block) = &current else { continue };
-        if !block_experiments(block).contains(&experiment) {
+        if current != Some(true) {
             continue;
         }
         let t = line.trim();
@@ -413,7 +399,7 @@ mod tests {
 
     #[test]
     fn the_results_pages_blocks_of_an_experiment_become_tables() {
-        let page = "intro\n<!-- generated: python3 scripts/results_page.py (forest); edit -->\n| a | b |\n|---|---|\n| `x` | **yes** |\n<!-- end generated -->\n<!-- generated: x (traffic); y -->\n| c |\n<!-- end generated -->\n";
+        let page = "intro\n<!-- generated: python3 scripts/results_page.py (forest); experiments: forest; edit -->\n| a | b |\n|---|---|\n| `x` | **yes** |\n<!-- end generated -->\n<!-- generated: x (traffic); experiments: traffic; y -->\n| c |\n<!-- end generated -->\n";
         let html = page_blocks(page, "forest");
         assert!(html.contains("<th") && html.contains("<code>x</code>") && html.contains("<b>yes</b>"), "{html}");
         assert!(!html.contains(">c<") && !html.contains("intro"), "{html}");
