@@ -30,7 +30,8 @@ struct Row {
     max_replan_us: u64,
 }
 
-fn outcome_index(o: Outcome) -> usize {
+/// An outcome's place in a `[success, collision, timeout]` count.
+pub fn outcome_index(o: Outcome) -> usize {
     match o {
         Outcome::Success => 0,
         Outcome::Collision => 1,
@@ -49,24 +50,24 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// Writes `comparison.csv`, the two ECDFs and (when `dir` holds the run's
-/// `timing.csv`) `comparison_timing.csv` and its figure, from the files in `dir`.
+/// `timing.csv`) `comparison_timing.csv` and its figure, from the rows of the run's
+/// `episodes.csv` and its `timing.csv` in `dir`.
 /// Nothing happens for an experiment without references.
 ///
 /// # Errors
 /// A file that cannot be read or written.
-pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
+pub fn write(experiment: &Experiment, dir: &Path, records: &[EpisodeRecord]) -> anyhow::Result<()> {
     if experiment.file.references.is_empty() {
         return Ok(());
     }
     let read = |name: &str| csv::Reader::from_path(dir.join(name)).with_context(|| format!("cannot read {name}"));
-    let records: Vec<EpisodeRecord> = read("episodes.csv")?.deserialize().collect::<Result<_, _>>()?;
     // timing.csv is not committed: a results folder from a clone has none, and its
     // comparison is drawn without the timing table and figure.
     let timed = dir.join("timing.csv").is_file();
     let timing: Vec<TimingRecord> =
         if timed { read("timing.csv")?.deserialize().collect::<Result<_, _>>()? } else { Vec::new() };
     let names = experiment.planner_names();
-    let rows = accumulate(experiment, &names, &records, &timing);
+    let rows = accumulate(experiment, &names, records, &timing);
     if timed {
         timing_figure(experiment, &names, &rows, &dir.join("comparison_timing.png"))?;
     }
@@ -116,7 +117,7 @@ pub fn write(experiment: &Experiment, dir: &Path) -> anyhow::Result<()> {
         point_counts: true,
     };
     crate::plot::ecdf(&dir.join("comparison_ratio_ecdf.png"), &drawing, &distributions)?;
-    clearance_figure(experiment, &names, &records, &dir.join("comparison_clearance_ecdf.png"))?;
+    clearance_figure(experiment, &names, records, &dir.join("comparison_clearance_ecdf.png"))?;
     if !timed {
         return Ok(());
     }

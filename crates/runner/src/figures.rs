@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Context;
 use planner::Outcome;
 
-use crate::config::{Cell, Experiment, PlotSpec, PlotSpecKind};
+use crate::config::{Cell, Experiment, PathLayers, PlotSpec, PlotSpecKind};
 use crate::keys::{Metric, SweepKey, SweepValue};
 use crate::plot::{self, FlightDrawing, Geometry, Outcomes, Point, SceneDrawing, Series, TrendDrawing, style};
 use crate::record::EpisodeRecord;
@@ -31,38 +31,19 @@ pub struct Figure {
 /// A file that cannot be read or a row that does not parse.
 pub fn read_episodes(dir: &Path) -> anyhow::Result<Vec<EpisodeRecord>> {
     let file = dir.join("episodes.csv");
-    let mut reader = csv::Reader::from_path(&file).with_context(|| format!("cannot read {}", file.display()))?;
-    reader.deserialize().collect::<Result<_, _>>().with_context(|| format!("{} does not parse", file.display()))
+    let bytes = std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
+    parse_episodes(&bytes, &file)
 }
 
-/// The totals of a finished run, from its rows (in the sweep's episode order).
+/// The rows of an `episodes.csv` held in `bytes` (read from `file`).
 ///
 /// # Errors
-/// Rows that are not the experiment's episodes in its order.
-pub fn totals(experiment: &Experiment, records: &[EpisodeRecord]) -> anyhow::Result<crate::sweep::Totals> {
-    let mut totals = crate::sweep::Totals::new(experiment);
-    let ids: Vec<EpisodeId> = crate::sweep::episodes(experiment).collect();
-    anyhow::ensure!(
-        ids.len() == records.len(),
-        "episodes.csv has {} rows; the experiment has {} episodes",
-        records.len(),
-        ids.len()
-    );
-    for (id, r) in ids.iter().zip(records) {
-        let name = &experiment.cells[id.cell].planners[id.planner].name;
-        anyhow::ensure!(
-            r.cell == id.cell && r.seed == id.seed && r.planner == *name,
-            "episodes.csv row {} is cell {}, seed {}, {}; the experiment's episode there is cell {}, seed {}, {name}",
-            id.id + 1,
-            r.cell,
-            r.seed,
-            r.planner,
-            id.cell,
-            id.seed
-        );
-        totals.add(*id, r);
-    }
-    Ok(totals)
+/// A row that does not parse.
+pub fn parse_episodes(bytes: &[u8], file: &Path) -> anyhow::Result<Vec<EpisodeRecord>> {
+    csv::Reader::from_reader(bytes)
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("{} does not parse", file.display()))
 }
 
 /// Each successful episode's flown length over the shortest successful reference
@@ -79,29 +60,23 @@ pub fn reference_ratios(experiment: &Experiment, records: &[EpisodeRecord]) -> V
         .collect()
 }
 
-/// Draws every figure of the experiment into `dir` from its `episodes.csv`.
+/// Draws every figure of the experiment into `dir` from the rows of its
+/// `episodes.csv` ([`read_episodes`]).
 ///
 /// # Errors
-/// A file that cannot be read, a scene that cannot be built, a drawing or file error.
-pub fn draw(experiment: &Experiment, dir: &Path) -> anyhow::Result<Vec<Figure>> {
-    let records = if experiment.plots.iter().any(|p| !matches!(p.kind, PlotSpecKind::Paths { .. })) {
-        read_episodes(dir)?
-    } else {
-        Vec::new()
-    };
-    let ratios = reference_ratios(experiment, &records);
+/// A scene that cannot be built, a drawing or file error.
+pub fn draw(experiment: &Experiment, dir: &Path, records: &[EpisodeRecord]) -> anyhow::Result<Vec<Figure>> {
+    let ratios = reference_ratios(experiment, records);
     let mut written = Vec::new();
     for spec in &experiment.plots {
         let file = dir.join(&spec.file);
         let geometry = match spec.kind {
-            PlotSpecKind::Paths { known, estimates, panels, band, detections, zoom } => {
-                paths_figure(experiment, spec, Layers { known, estimates, panels, band, detections, zoom }, &file)?
-            }
+            PlotSpecKind::Paths(layers) => paths_figure(experiment, spec, layers, &file)?,
             PlotSpecKind::Trend { x, y, series } => {
-                trend_figure(experiment, &records, &ratios, spec, (x, y, series), &file)?
+                trend_figure(experiment, records, &ratios, spec, (x, y, series), &file)?
             }
-            PlotSpecKind::Outcomes { x } => outcomes_figure(experiment, &records, spec, x, &file)?,
-            PlotSpecKind::Heatmap { x } => heatmap_figure(experiment, &records, spec, x, &file)?,
+            PlotSpecKind::Outcomes { x } => outcomes_figure(experiment, records, spec, x, &file)?,
+            PlotSpecKind::Heatmap { x } => heatmap_figure(experiment, records, spec, x, &file)?,
         };
         written.push(Figure { file: spec.file.clone(), geometry });
     }
@@ -125,17 +100,7 @@ fn flight_label(planner: &str, cell_text: String, several_planners: bool) -> Str
     }
 }
 
-/// What a paths figure draws besides the flights.
-struct Layers {
-    known: bool,
-    estimates: bool,
-    panels: bool,
-    band: bool,
-    detections: bool,
-    zoom: Option<[[f64; 2]; 2]>,
-}
-
-fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: Layers, file: &Path) -> anyhow::Result<Geometry> {
+fn paths_figure(experiment: &Experiment, spec: &PlotSpec, layers: PathLayers, file: &Path) -> anyhow::Result<Geometry> {
     let seed = experiment.file.seeds.start;
     let shown: Vec<&Cell> = spec.cells.iter().map(|&c| &experiment.cells[c]).collect();
     // The scene of the figure's first cell (cells may differ in field density).
@@ -250,12 +215,12 @@ fn series_values(experiment: &Experiment, spec: &PlotSpec, key: Option<SweepKey>
 /// keys are pooled. `(x, cells)` sorted by x.
 fn by_x(
     experiment: &Experiment,
-    spec: &PlotSpec,
+    cells: &[usize],
     x: SweepKey,
     series: Option<(SweepKey, SweepValue)>,
 ) -> Vec<(f64, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
-    for &c in &spec.cells {
+    for &c in cells {
         let cell = &experiment.cells[c];
         if let Some((key, v)) = series
             && !cell.value(key).is_some_and(|x| x.same(&v))
@@ -287,7 +252,7 @@ fn trend_figure(
     for &p in &spec.planners {
         for (k, value) in values.iter().enumerate() {
             let chosen = series_key.zip(*value);
-            let points = by_x(experiment, spec, x, chosen)
+            let points = by_x(experiment, &spec.cells, x, chosen)
                 .into_iter()
                 .map(|(xv, cells)| {
                     let rows =
@@ -352,7 +317,7 @@ fn outcomes_figure(
     file: &Path,
 ) -> anyhow::Result<Geometry> {
     let names = experiment.planner_names();
-    let groups = by_x(experiment, spec, x, None);
+    let groups = by_x(experiment, &spec.cells, x, None);
     let mut panels = Vec::new();
     for &p in &spec.planners {
         let bars = groups
@@ -360,11 +325,7 @@ fn outcomes_figure(
             .map(|(xv, cells)| {
                 let mut counts = [0u64; 3];
                 for r in records.iter().filter(|r| cells.contains(&r.cell) && r.planner == names[p]) {
-                    counts[match r.outcome {
-                        Outcome::Success => 0,
-                        Outcome::Collision => 1,
-                        Outcome::Timeout => 2,
-                    }] += 1;
+                    counts[crate::comparison::outcome_index(r.outcome)] += 1;
                 }
                 Outcomes { x: *xv, counts }
             })
@@ -403,8 +364,7 @@ fn heatmap_figure(
     let mut panels = Vec::new();
     for sweep in sweeps {
         let only: Vec<usize> = spec.cells.iter().copied().filter(|&c| experiment.cells[c].sweep == sweep).collect();
-        let sub = PlotSpec { cells: only, ..spec.clone() };
-        let groups = by_x(experiment, &sub, x, None);
+        let groups = by_x(experiment, &only, x, None);
         let rows = spec
             .planners
             .iter()

@@ -115,8 +115,7 @@ fn table(
 }
 
 /// The replay commands of every collision and timeout, as a sortable table.
-fn failures(file: &Path, dir: &Path) -> anyhow::Result<(usize, String)> {
-    let records = crate::figures::read_episodes(dir)?;
+fn failures(file: &Path, records: &[crate::record::EpisodeRecord]) -> (usize, String) {
     let mut html = String::from(
         "<table class=\"sortable\" id=\"failures\"><thead><tr><th>cell</th><th>seed</th><th>planner</th><th>outcome</th><th>flown (m)</th><th>replay</th></tr></thead><tbody>\n",
     );
@@ -145,7 +144,7 @@ fn failures(file: &Path, dir: &Path) -> anyhow::Result<(usize, String)> {
         html.push('\n');
     }
     html.push_str("</tbody></table>\n");
-    Ok((n, html))
+    (n, html)
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
@@ -256,11 +255,17 @@ function sortTable(th) {
 document.querySelectorAll('table.sortable th').forEach(th => th.addEventListener('click', () => sortTable(th)));
 "#;
 
-/// Writes `dir/report.html` for the experiment whose results `dir` holds.
+/// Writes `dir/report.html` for the experiment whose results `dir` holds, `records`
+/// being the rows of its `episodes.csv`.
 ///
 /// # Errors
 /// A file that cannot be read or written.
-pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> anyhow::Result<PathBuf> {
+pub fn write(
+    experiment: &Experiment,
+    experiment_file: &Path,
+    dir: &Path,
+    records: &[crate::record::EpisodeRecord],
+) -> anyhow::Result<PathBuf> {
     // The results page of the checkout the folder (or else the experiment file) is in,
     // if there is one.
     let root_of = |p: &Path| p.parent().and_then(Path::parent).map(|root| root.join("docs/results.md"));
@@ -353,8 +358,8 @@ pub fn write(experiment: &Experiment, experiment_file: &Path, dir: &Path) -> any
             let _ = write!(html, "<h2>{title}</h2>\n<p><code>{file}</code></p>\n<div class=\"wide\">{t}</div>\n");
         }
     }
-    if dir.join("episodes.csv").is_file() {
-        let (n, t) = failures(experiment_file, dir)?;
+    {
+        let (n, t) = failures(experiment_file, records);
         let _ = write!(
             html,
             "<h2>Collisions and timeouts ({n})</h2>\n<p>Each command flies the episode again exactly as the sweep did, and draws it.</p>\n<details{}><summary>{n} episodes</summary><div class=\"wide\">{t}</div></details>\n",

@@ -484,22 +484,32 @@ fn run(cli: &Cli) -> Result<(), Failure> {
 fn report(dir: &Path, experiment: Option<&Path>, redraw: bool) -> Result<(), Failure> {
     let file = runner::html::experiment_of(dir, experiment).map_err(bad_input)?;
     let experiment = Experiment::load(&file).map_err(|e| bad_input(anyhow::anyhow!("{e}")))?;
-    if !dir.join("episodes.csv").is_file() {
+    let episodes = dir.join("episodes.csv");
+    let Ok(bytes) = std::fs::read(&episodes) else {
         return Err(bad_input(anyhow::anyhow!("{}: no episodes.csv (is it a results folder?)", dir.display())));
-    }
+    };
+    let records = runner::figures::parse_episodes(&bytes, &episodes).map_err(bad_input)?;
     if redraw {
         // Everything a run writes after its episodes but run.json: the summary, the
         // manifest (it records the figures' configuration), the comparison, figures.
-        let records = runner::figures::read_episodes(dir).map_err(bad_input)?;
-        let totals = runner::figures::totals(&experiment, &records)
+        // The rows must be this experiment's episodes, in order, every one.
+        let mut totals = runner::sweep::Totals::new(&experiment);
+        let all = experiment.episode_count();
+        let counted = runner::resume::count_rows(&experiment, 0..all, &bytes, &episodes, &mut totals)
             .map_err(|e| bad_input(e.context(format!("{} is not this experiment's run", dir.display()))))?;
+        if counted != all {
+            return Err(bad_input(anyhow::anyhow!(
+                "{}: {counted} rows; the experiment has {all} episodes",
+                episodes.display()
+            )));
+        }
         runner::report::summary(&experiment, &totals, &dir.join("summary.csv")).map_err(run_failed)?;
         runner::report::manifest(&experiment, &totals, &dir.join("manifest.json")).map_err(run_failed)?;
-        runner::comparison::write(&experiment, dir).map_err(run_failed)?;
-        let figures = runner::figures::draw(&experiment, dir).map_err(run_failed)?;
+        runner::comparison::write(&experiment, dir, &records).map_err(run_failed)?;
+        let figures = runner::figures::draw(&experiment, dir, &records).map_err(run_failed)?;
         eprintln!("{}: drew {}", dir.display(), figures.iter().map(|f| f.file.as_str()).collect::<Vec<_>>().join(", "));
     }
-    let written = runner::html::write(&experiment, &file, dir).map_err(run_failed)?;
+    let written = runner::html::write(&experiment, &file, dir, &records).map_err(run_failed)?;
     eprintln!("wrote {}", written.display());
     Ok(())
 }

@@ -202,8 +202,10 @@ pub fn finish(
     report::summary(experiment, totals, &dir.join("summary.csv")).map_err(run_failed)?;
     report::manifest(experiment, totals, &dir.join("manifest.json")).map_err(run_failed)?;
     report::run_json(experiment, run, &dir.join("run.json")).map_err(run_failed)?;
-    crate::comparison::write(experiment, dir).map_err(run_failed)?;
-    let figures = pool.install(|| crate::figures::draw(experiment, dir)).map_err(run_failed)?;
+    // episodes.csv read once, for the comparison and the figures.
+    let records = crate::figures::read_episodes(dir).map_err(run_failed)?;
+    crate::comparison::write(experiment, dir, &records).map_err(run_failed)?;
+    let figures = pool.install(|| crate::figures::draw(experiment, dir, &records)).map_err(run_failed)?;
     Ok(figures.into_iter().map(|f| f.file).collect())
 }
 

@@ -231,24 +231,28 @@ pub struct PlotSpec {
     pub kind: PlotSpecKind,
 }
 
+/// What a paths figure draws besides the flights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathLayers {
+    /// Draw the known-map path too.
+    pub known: bool,
+    /// Draw estimate circles.
+    pub estimates: bool,
+    /// A panel per flight.
+    pub panels: bool,
+    /// Shade the clearance band.
+    pub band: bool,
+    /// Detections, replans' plans and numbered estimates.
+    pub detections: bool,
+    /// The window shown (lower left, upper right), metres.
+    pub zoom: Option<[[f64; 2]; 2]>,
+}
+
 /// What a figure draws.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PlotSpecKind {
     /// Flown paths on the scene as written.
-    Paths {
-        /// Draw the known-map path too.
-        known: bool,
-        /// Draw estimate circles.
-        estimates: bool,
-        /// A panel per flight.
-        panels: bool,
-        /// Shade the clearance band.
-        band: bool,
-        /// Detections, replans' plans and numbered estimates.
-        detections: bool,
-        /// The window shown (lower left, upper right), metres.
-        zoom: Option<[[f64; 2]; 2]>,
-    },
+    Paths(PathLayers),
     /// Outcomes stacked against a swept key, a panel per planner.
     Outcomes {
         /// The x axis.

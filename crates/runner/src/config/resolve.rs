@@ -908,14 +908,14 @@ pub(super) fn plot(
                     format!("the band is the first shown planner's clearance, and {name:?} keeps none"),
                 ));
             }
-            PlotSpecKind::Paths {
+            PlotSpecKind::Paths(PathLayers {
                 known: p.known,
                 estimates: p.estimates,
                 panels: p.panels,
                 band: p.band,
                 detections: p.detections,
                 zoom: p.zoom,
-            }
+            })
         }
         PlotKind::Trend | PlotKind::Outcomes | PlotKind::Heatmap => {
             let x = p.x.unwrap_or(SweepKey::TurnRadius);

@@ -552,11 +552,11 @@ pub struct Heat {
     /// The settings, left to right.
     pub columns: Vec<f64>,
     /// Each planner's cells, top to bottom.
-    pub rows: Vec<(String, Vec<Cell>)>,
+    pub rows: Vec<(String, Vec<HeatCell>)>,
 }
 
 /// A heat map cell: (successes, episodes), `None` where the setting was not run.
-pub type Cell = Option<(u64, u64)>;
+pub type HeatCell = Option<(u64, u64)>;
 
 /// A success rate's colour: pale for 0, dark blue for 1 (ColorBrewer's Blues).
 fn rate_colour(rate: f64) -> RGBColor {

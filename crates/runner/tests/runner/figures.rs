@@ -28,7 +28,8 @@ fn run() -> (tempfile::TempDir, Experiment) {
 #[test]
 fn a_planner_has_one_colour_in_every_figure_and_no_legend_covers_data() {
     let (dir, experiment) = run();
-    let figures = runner::figures::draw(&experiment, dir.path()).unwrap();
+    let records = runner::figures::read_episodes(dir.path()).unwrap();
+    let figures = runner::figures::draw(&experiment, dir.path(), &records).unwrap();
     assert_eq!(figures.len(), experiment.plots.len());
     let names = experiment.planner_names();
     let mut seen: Vec<(String, plotters::style::RGBColor, String)> = Vec::new();
